@@ -1,0 +1,373 @@
+"""Leg kinematics: DH forward kinematics, closed-form inverse kinematics, foot Jacobians.
+
+Everything is vectorised over samples (leading dimensions).
+
+Frames: the *leg frame* {0} sits at the hip (the first joint), with the orientation of that
+joint's frame in the body frame (parallel to the body for the paper's hexapod). The *body
+frame* is the trunk's frame. Positions are in metres, angles in radians.
+
+The DH convention is the paper's (Tables 1-2, eqs. 1-4): ``T_i = Rz(theta_i) Tz(d_i) Tx(a_i)
+Rx(alpha_i)``. A leg whose URDF chain has that pattern (joint axes along z, each joint placed at
+``Tz(d) Tx(a) Rx(alpha)`` of the previous link, the foot at ``Tx(a_3)`` of the last) is read
+into a :class:`DHLeg`; the closed-form IK applies when ``d = 0``, ``alpha_2 = alpha_3 = 0`` and
+``alpha_1 = +-90 deg`` (the 3R insect leg).
+
+Inverse kinematics (eqs. 5-7), with the paper's sign slips corrected (docs/kinematics.md):
+``theta_1 = atan2(p_y, p_x)``; with ``X = sqrt(p_x^2 + p_y^2) - a_1`` and
+``Y = p_z / sin(alpha_1)`` the femur and tibia form a planar 2R chain,
+``theta_3 = -s acos(D)``, ``D = (X^2 + Y^2 - a_2^2 - a_3^2) / (2 a_2 a_3)``, and
+``theta_2 = atan2(Y, X) - atan2(a_3 sin theta_3, a_2 + a_3 cos theta_3)``, where ``s = +1`` for
+the knee-up branch (the paper's; ``theta_3 < 0`` on a left leg) times ``sign(sin alpha_1)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from hexdyn.errors import InputError, JointLimitError, ModelError, UnreachableTarget
+from hexdyn.model.robot import Leg, Robot
+
+BRANCHES = ("knee_up", "knee_down")
+_TOL = 1e-9
+
+
+def _as_points(p: np.ndarray | list, name: str) -> np.ndarray:
+    arr = np.asarray(p, dtype=float)
+    if arr.ndim == 0 or arr.shape[-1] != 3:
+        raise InputError(f"{name} must have shape (..., 3), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} contains NaN or inf")
+    return arr
+
+
+def _rz(theta: np.ndarray) -> np.ndarray:
+    c, s = np.cos(theta), np.sin(theta)
+    out = np.zeros((*theta.shape, 4, 4))
+    out[..., 0, 0], out[..., 0, 1], out[..., 1, 0], out[..., 1, 1] = c, -s, s, c
+    out[..., 2, 2] = out[..., 3, 3] = 1.0
+    return out
+
+
+def _dh_static(a: float, alpha: float, d: float) -> np.ndarray:
+    """``Tz(d) Tx(a) Rx(alpha)`` as a 4x4 matrix."""
+    ca, sa = np.cos(alpha), np.sin(alpha)
+    return np.array(
+        [[1.0, 0.0, 0.0, a], [0.0, ca, -sa, 0.0], [0.0, sa, ca, d], [0.0, 0.0, 0.0, 1.0]]
+    )
+
+
+@dataclass(frozen=True)
+class DHLeg:
+    """A 3R leg in Denavit-Hartenberg form, with its hip placement and joint limits.
+
+    Attributes:
+        leg: the leg this describes (number, name, joints, foot frame).
+        a_m: link lengths a_i, m, (3,) (the paper's L_1, L_2, L_3).
+        alpha_rad: link twists alpha_i, rad, (3,).
+        d_m: joint distances d_i, m, (3,).
+        lower_rad, upper_rad: joint limits, rad, (3,).
+        hip_position_body: leg-frame origin in the body frame, m, (3,).
+        hip_rotation_body: leg-frame orientation in the body frame, (3, 3).
+    """
+
+    leg: Leg
+    a_m: np.ndarray
+    alpha_rad: np.ndarray
+    d_m: np.ndarray
+    lower_rad: np.ndarray
+    upper_rad: np.ndarray
+    hip_position_body: np.ndarray = field(repr=False)
+    hip_rotation_body: np.ndarray = field(repr=False)
+
+    # ----------------------------------------------------------------- structure
+    @property
+    def closed_form(self) -> bool:
+        """Whether the closed-form IK applies (the paper's 3R insect-leg pattern)."""
+        return bool(
+            np.allclose(self.d_m, 0.0, atol=_TOL)
+            and np.allclose(self.alpha_rad[1:], 0.0, atol=_TOL)
+            and abs(abs(np.sin(self.alpha_rad[0])) - 1.0) < _TOL
+        )
+
+    @property
+    def reach_m(self) -> float:
+        """Largest distance of the foot from the femur joint, m (a_2 + a_3)."""
+        return float(self.a_m[1] + self.a_m[2])
+
+    # ----------------------------------------------------------------- forward
+    def transforms(self, q: np.ndarray) -> np.ndarray:
+        """Frames {1}, {2}, {3} in the leg frame {0}, eq. 1.
+
+        Args:
+            q: joint angles, rad, (..., 3).
+
+        Returns:
+            ``0T1, 0T2, 0T3`` stacked, (..., 3, 4, 4).
+        """
+        q = _as_points(q, "q")
+        out = np.empty((*q.shape[:-1], 3, 4, 4))
+        current = np.broadcast_to(np.eye(4), (*q.shape[:-1], 4, 4))
+        for i in range(3):
+            link = _rz(q[..., i]) @ _dh_static(self.a_m[i], self.alpha_rad[i], self.d_m[i])
+            current = current @ link
+            out[..., i, :, :] = current
+        return out
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        """Foot position in the leg frame, m, (..., 3), from joint angles q (..., 3) rad."""
+        return self.transforms(q)[..., 2, :3, 3]
+
+    def fk_body(self, q: np.ndarray) -> np.ndarray:
+        """Foot position in the body frame, m, (..., 3)."""
+        return self.hip_position_body + self.fk(q) @ self.hip_rotation_body.T
+
+    def leg_to_body(self, p_leg: np.ndarray) -> np.ndarray:
+        """Leg-frame points (..., 3) to the body frame."""
+        return self.hip_position_body + np.asarray(p_leg) @ self.hip_rotation_body.T
+
+    def body_to_leg(self, p_body: np.ndarray) -> np.ndarray:
+        """Body-frame points (..., 3) to the leg frame."""
+        return (np.asarray(p_body) - self.hip_position_body) @ self.hip_rotation_body
+
+    # ----------------------------------------------------------------- Jacobians
+    def _axes_origins(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        frames = self.transforms(q)
+        z = np.empty((*q.shape[:-1], 3, 3))
+        o = np.empty((*q.shape[:-1], 3, 3))
+        z[..., 0, :] = (0.0, 0.0, 1.0)
+        o[..., 0, :] = 0.0
+        z[..., 1:, :] = frames[..., :2, :3, 2]
+        o[..., 1:, :] = frames[..., :2, :3, 3]
+        return z, o, frames[..., 2, :3, 3]
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Foot Jacobian dp/dq in the leg frame, m/rad, (..., 3, 3) (column j = joint j).
+
+        Geometric: column j is ``z_{j-1} x (p - o_{j-1})``.
+        """
+        q = _as_points(q, "q")
+        z, o, p = self._axes_origins(q)
+        cols = np.cross(z, p[..., None, :] - o)
+        return np.swapaxes(cols, -1, -2)
+
+    def jacobian_body(self, q: np.ndarray) -> np.ndarray:
+        """Foot Jacobian in the body frame, (..., 3, 3)."""
+        return self.hip_rotation_body @ self.jacobian(q)
+
+    def jdot_qdot(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """The foot acceleration at zero joint acceleration, ``J'(q, qd) qd``, m/s^2, (..., 3).
+
+        Leg frame. Used for ``qdd = J^-1 (p'' - J' qd)``.
+        """
+        q = _as_points(q, "q")
+        qd = _as_points(qd, "qd")
+        z, o, p = self._axes_origins(q)
+        # angular velocity of the frame carrying axis z_{j}: sum of qd_i z_{i-1} for i <= j
+        w = np.cumsum(qd[..., :, None] * z, axis=-2)  # w[..., j] = velocity of frame {j+1}
+        w_prev = np.concatenate([np.zeros_like(w[..., :1, :]), w[..., :-1, :]], axis=-2)
+        # velocity of each origin o_j (j = 0, 1, 2) and of the foot
+        def point_velocity(point: np.ndarray, upto: int) -> np.ndarray:
+            v = np.zeros_like(point)
+            for i in range(upto):
+                v = v + qd[..., i, None] * np.cross(z[..., i, :], point - o[..., i, :])
+            return v
+
+        p_dot = point_velocity(p, 3)
+        out = np.zeros_like(p)
+        for j in range(3):
+            z_dot = np.cross(w_prev[..., j, :], z[..., j, :])
+            o_dot = point_velocity(o[..., j, :], j)
+            col_dot = np.cross(z_dot, p - o[..., j, :]) + np.cross(z[..., j, :], p_dot - o_dot)
+            out = out + qd[..., j, None] * col_dot
+        return out
+
+    # ----------------------------------------------------------------- inverse
+    def ik(
+        self,
+        p_leg: np.ndarray,
+        branch: str = "knee_up",
+        *,
+        check_limits: bool = True,
+        time_s: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Closed-form inverse kinematics (eqs. 5-7, corrected), vectorised.
+
+        Args:
+            p_leg: foot targets in the leg frame, m, (..., 3).
+            branch: ``"knee_up"`` (the paper's configuration) or ``"knee_down"``.
+            check_limits: raise when a solution is outside the joint limits.
+            time_s: optional sample times (...,), s, named in error messages.
+
+        Returns:
+            Joint angles, rad, (..., 3).
+
+        Raises:
+            UnreachableTarget: a target is out of reach (names the leg, the target and the miss).
+            JointLimitError: a solution is outside a joint's limits (names the joint and limit).
+            ModelError: the leg is not of the closed-form pattern.
+        """
+        if branch not in BRANCHES:
+            raise InputError(f"unknown IK branch {branch!r}; valid: {', '.join(BRANCHES)}")
+        if not self.closed_form:
+            raise ModelError(
+                f"leg {self.leg.number} ({self.leg.name}) is not a 3R leg of the paper's DH "
+                "pattern; use hexdyn.kinematics.NumericLeg"
+            )
+        p = _as_points(p_leg, "p_leg")
+        a1, a2, a3 = self.a_m
+        sign_alpha = np.sign(np.sin(self.alpha_rad[0]))
+        theta1 = np.arctan2(p[..., 1], p[..., 0])
+        x = np.hypot(p[..., 0], p[..., 1]) - a1
+        y = p[..., 2] * sign_alpha
+        dist = np.hypot(x, y)
+        cos3 = (dist**2 - a2**2 - a3**2) / (2.0 * a2 * a3)
+        bad = np.abs(cos3) > 1.0 + 1e-12
+        if np.any(bad):
+            self._raise_unreachable(p, dist, bad, time_s)
+        knee = 1.0 if branch == "knee_up" else -1.0
+        theta3 = -knee * sign_alpha * np.arccos(np.clip(cos3, -1.0, 1.0))
+        theta2 = np.arctan2(y, x) - np.arctan2(a3 * np.sin(theta3), a2 + a3 * np.cos(theta3))
+        q = np.stack([theta1, _wrap(theta2), theta3], axis=-1)
+        if check_limits:
+            self.check_limits(q, time_s=time_s)
+        return q
+
+    def ik_body(self, p_body: np.ndarray, branch: str = "knee_up", **kwargs: object) -> np.ndarray:
+        """Inverse kinematics of body-frame targets (..., 3); see :meth:`ik`."""
+        return self.ik(self.body_to_leg(_as_points(p_body, "p_body")), branch, **kwargs)  # type: ignore[arg-type]
+
+    def check_limits(self, q: np.ndarray, *, time_s: np.ndarray | None = None) -> None:
+        """Raise :class:`JointLimitError` for the first angle outside its joint's limits."""
+        q = np.asarray(q, dtype=float)
+        below = q < self.lower_rad - 1e-12
+        above = q > self.upper_rad + 1e-12
+        if not (np.any(below) or np.any(above)):
+            return
+        index = np.argwhere(below | above)[0]
+        joint = int(index[-1])
+        value = float(q[tuple(index)])
+        when = ""
+        if time_s is not None and q.ndim > 1:
+            when = f" at t = {float(np.asarray(time_s)[tuple(index[:-1])]):.4f} s"
+        name = self.leg.joint_names[joint]
+        lo, hi = self.lower_rad[joint], self.upper_rad[joint]
+        raise JointLimitError(
+            name,
+            value,
+            lo,
+            hi,
+            f"leg {self.leg.number} ({self.leg.name}): joint {name!r} would be at "
+            f"{np.degrees(value):.2f} deg{when}, outside its limits [{np.degrees(lo):.2f}, "
+            f"{np.degrees(hi):.2f}] deg; move the target or widen the limit in the URDF",
+        )
+
+    def _raise_unreachable(
+        self, p: np.ndarray, dist: np.ndarray, bad: np.ndarray, time_s: np.ndarray | None
+    ) -> None:
+        index = tuple(np.argwhere(bad)[0]) if bad.ndim else ()
+        a2, a3 = self.a_m[1], self.a_m[2]
+        d = float(dist[index])
+        if d > a2 + a3:
+            miss, how = d - (a2 + a3), f"beyond its reach of {a2 + a3:.3f} m"
+        else:
+            miss, how = abs(a2 - a3) - d, f"inside its minimum reach of {abs(a2 - a3):.3f} m"
+        target = p[index]
+        when = ""
+        if time_s is not None:
+            when = f" at t = {float(np.asarray(time_s)[index]):.4f} s"
+        coords = ", ".join(f"{c:.4f}" for c in target)
+        raise UnreachableTarget(
+            self.leg.number,
+            target,
+            miss,
+            f"leg {self.leg.number} ({self.leg.name}) target ({coords}) m (leg frame){when} is "
+            f"{miss:.4f} m {how} (distance from the femur joint {d:.4f} m)",
+            time_s=None if time_s is None else float(np.asarray(time_s)[index]),
+        )
+
+
+def _wrap(angle: np.ndarray) -> np.ndarray:
+    return (angle + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def _is_dh_placement(placement: pin.SE3) -> tuple[float, float, float] | None:
+    """``(a, alpha, d)`` when ``placement = Tz(d) Tx(a) Rx(alpha)``, else None."""
+    t = placement.translation
+    r = placement.rotation
+    if abs(t[1]) > _TOL:
+        return None
+    alpha = float(np.arctan2(r[2, 1], r[1, 1]))
+    if not np.allclose(r, _dh_static(0.0, alpha, 0.0)[:3, :3], atol=_TOL):
+        return None
+    return float(t[0]), alpha, float(t[2])
+
+
+def dh_leg(robot: Robot, leg: Leg) -> DHLeg | None:
+    """Read a leg's DH parameters from its Pinocchio model, or None if it is not a DH 3R leg."""
+    model = robot.model
+    if leg.n_joints != 3:
+        return None
+    if any(model.joints[j].shortname() != "JointModelRZ" for j in leg.joint_ids):
+        return None
+    params = []
+    for j in leg.joint_ids[1:]:
+        found = _is_dh_placement(model.jointPlacements[j])
+        if found is None:
+            return None
+        params.append(found)
+    foot = model.frames[leg.foot_frame_id]
+    if foot.parentJoint != leg.joint_ids[-1]:
+        return None
+    found = _is_dh_placement(foot.placement)
+    if found is None:
+        return None
+    params.append(found)
+    a, alpha, d = (np.array(x) for x in zip(*params, strict=True))
+    return DHLeg(
+        leg=leg,
+        a_m=a,
+        alpha_rad=alpha,
+        d_m=d,
+        lower_rad=np.array([model.lowerPositionLimit[i] for i in leg.idx_q]),
+        upper_rad=np.array([model.upperPositionLimit[i] for i in leg.idx_q]),
+        hip_position_body=leg.hip_position_body,
+        hip_rotation_body=leg.hip_rotation_body,
+    )
+
+
+def leg_kinematics(robot: Robot) -> tuple[DHLeg, ...]:
+    """The DH kinematics of every leg of a robot, in leg order.
+
+    Raises:
+        ModelError: a leg is not a 3R DH chain (numeric IK covers those legs).
+    """
+    out = []
+    for leg in robot.legs:
+        kin = dh_leg(robot, leg)
+        if kin is None:
+            raise ModelError(
+                f"leg {leg.number} ({leg.name}) is not a 3R Denavit-Hartenberg chain "
+                f"(joints {', '.join(leg.joint_names)})"
+            )
+        out.append(kin)
+    return tuple(out)
+
+
+def pinocchio_foot_jacobian_body(robot: Robot, q: np.ndarray, leg: Leg) -> np.ndarray:
+    """The foot Jacobian of a leg from Pinocchio, trunk frame axes, (3, n_leg_joints).
+
+    Args:
+        robot: the robot.
+        q: full configuration (nq,); with a floating base the trunk pose is taken into account.
+        leg: the leg.
+    """
+    model = robot.model
+    data = model.createData()
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    jac = pin.getFrameJacobian(model, data, leg.foot_frame_id, pin.LOCAL_WORLD_ALIGNED)
+    trunk = data.oMf[model.getFrameId(robot.trunk_frame)]
+    return trunk.rotation.T @ jac[:3, list(leg.idx_v)]

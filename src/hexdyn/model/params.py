@@ -1,0 +1,219 @@
+"""Parameters of the parametric hexapod and rendering of its xacro to URDF.
+
+The xacro file is the single source of the parameter names and their defaults (the paper's
+hexapod); this module reads them from it, validates a set of overrides and renders the URDF.
+All values are SI (m, kg, kg m^2, N m, rad/s) and radians.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import tempfile
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping
+from pathlib import Path
+
+from hexdyn.errors import ModelError, ParameterError
+from hexdyn.resources import default_xacro_path
+
+_XACRO_NS = "{http://www.ros.org/wiki/xacro}"
+_LINKS = ("coxa", "femur", "tibia")
+_EXPR = re.compile(r"^\$\{(.*)\}$")
+
+#: Parameter families and their valid ranges, for validation and for the error messages.
+_POSITIVE = (
+    [f"{link}_length" for link in _LINKS]
+    + [f"{link}_mass" for link in _LINKS]
+    + [f"{link}_{axis}" for link in _LINKS for axis in ("ixx", "iyy", "izz")]
+    + ["trunk_mass", "trunk_length", "trunk_width", "trunk_height", "foot_radius"]
+    + [f"{link}_effort" for link in _LINKS]
+    + [f"{link}_velocity" for link in _LINKS]
+)
+
+
+def _evaluate_default(text: str) -> float:
+    """Evaluate a xacro default: a number or a ``${...}`` expression of pi and radians()."""
+    match = _EXPR.match(text.strip())
+    expression = match.group(1) if match else text
+    namespace = {"pi": math.pi, "radians": math.radians, "__builtins__": {}}
+    return float(eval(expression, namespace))
+
+
+def default_parameters(xacro_path: Path | None = None) -> dict[str, float]:
+    """The hexapod's parameters and their defaults, read from its xacro file.
+
+    Args:
+        xacro_path: the xacro source; the shipped ``hexapod.urdf.xacro`` by default.
+
+    Returns:
+        ``{name: value}`` in SI units and radians, in the file's order.
+    """
+    path = Path(xacro_path) if xacro_path is not None else default_xacro_path()
+    root = ET.parse(path).getroot()
+    return {
+        arg.attrib["name"]: _evaluate_default(arg.attrib["default"])
+        for arg in root.iter(f"{_XACRO_NS}arg")
+    }
+
+
+def parse_assignment(text: str) -> tuple[str, float]:
+    """Parse ``NAME=VALUE`` (as given to ``hexdyn urdf --set``) into a name and a float."""
+    name, sep, value = text.partition("=")
+    if not sep or not name.strip():
+        raise ParameterError(text, text, f"expected NAME=VALUE, got {text!r}")
+    try:
+        return name.strip(), float(value)
+    except ValueError as exc:
+        raise ParameterError(
+            name.strip(), value, f"parameter {name.strip()!r}: {value!r} is not a number"
+        ) from exc
+
+
+def validate_parameters(
+    overrides: Mapping[str, float], xacro_path: Path | None = None
+) -> dict[str, float]:
+    """Merge overrides into the defaults and check that the result is a physical robot.
+
+    Checks: known names; finite numbers; positive lengths, masses, inertias and actuator
+    limits; centre-of-mass ratios in [0, 1]; principal inertias that satisfy the triangle
+    inequality (a physically valid, positive-definite inertia); lower < upper joint limits;
+    hips ordered front > middle > rear in x and not on the far side in y.
+
+    Args:
+        overrides: ``{name: value}``, SI units and radians.
+        xacro_path: the xacro source; the shipped hexapod by default.
+
+    Returns:
+        The complete parameter set.
+
+    Raises:
+        ParameterError: naming the parameter, its value and the valid range.
+    """
+    params = default_parameters(xacro_path)
+    for name, value in overrides.items():
+        if name not in params:
+            valid = ", ".join(sorted(params))
+            raise ParameterError(name, value, f"unknown parameter {name!r}; valid: {valid}")
+        try:
+            number = float(value)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(
+                name, value, f"parameter {name!r}: {value!r} is not a number"
+            ) from exc
+        if not math.isfinite(number):
+            raise ParameterError(name, value, f"parameter {name!r} must be finite, got {value}")
+        params[name] = number
+
+    for name in _POSITIVE:
+        if name in params and not params[name] > 0.0:
+            raise ParameterError(
+                name, params[name], f"parameter {name!r} = {params[name]:g} must be > 0"
+            )
+    for link in _LINKS:
+        name = f"{link}_com_ratio"
+        if not 0.0 <= params[name] <= 1.0:
+            raise ParameterError(
+                name, params[name], f"parameter {name!r} = {params[name]:g} must lie in [0, 1]"
+            )
+        moments = {axis: params[f"{link}_{axis}"] for axis in ("ixx", "iyy", "izz")}
+        for axis, value in moments.items():
+            others = sum(v for a, v in moments.items() if a != axis)
+            if value > others * (1.0 + 1e-12):
+                raise ParameterError(
+                    f"{link}_{axis}",
+                    value,
+                    f"parameter '{link}_{axis}' = {value:g} kg m^2 breaks the triangle inequality "
+                    f"of a rigid body's inertia: it must be <= the sum of the other two "
+                    f"principal moments ({others:g} kg m^2)",
+                )
+        lower, upper = params[f"{link}_lower"], params[f"{link}_upper"]
+        if not lower < upper:
+            raise ParameterError(
+                f"{link}_lower",
+                lower,
+                f"parameter '{link}_lower' = {lower:g} rad must be < "
+                f"'{link}_upper' = {upper:g} rad",
+            )
+    if not params["hip_front_x"] > params["hip_middle_x"] > params["hip_rear_x"]:
+        raise ParameterError(
+            "hip_middle_x",
+            params["hip_middle_x"],
+            "hips must be ordered front to rear: hip_front_x > hip_middle_x > hip_rear_x, got "
+            f"{params['hip_front_x']:g}, {params['hip_middle_x']:g}, {params['hip_rear_x']:g} m",
+        )
+    for row in ("front", "middle", "rear"):
+        name = f"hip_{row}_y"
+        if params[name] < 0.0:
+            raise ParameterError(
+                name, params[name], f"parameter {name!r} = {params[name]:g} m must be >= 0 "
+                "(left hips at +y, right hips mirrored at -y)"
+            )
+    for name in ("left_coxa_twist", "right_coxa_twist"):
+        if abs(math.sin(params[name])) < 1e-6:
+            raise ParameterError(
+                name, params[name], f"parameter {name!r} = {params[name]:g} rad must not be a "
+                "multiple of pi: joint 2 would be parallel to joint 1"
+            )
+    return params
+
+
+_BANNER = (
+    " Rendered by hexdyn from {source}. Do not edit: change the xacro or use "
+    "'hexdyn urdf' with its set option. Parameters differing from the defaults: {changed} "
+)
+
+
+def render_urdf(
+    overrides: Mapping[str, float] | None = None, xacro_path: Path | None = None
+) -> str:
+    """Render the parametric hexapod to URDF text after validating the parameters.
+
+    Args:
+        overrides: ``{name: value}`` to change from the defaults (SI units, radians).
+        xacro_path: the xacro source; the shipped ``hexapod.urdf.xacro`` by default.
+
+    Returns:
+        The URDF as a string (deterministic: the same inputs give the same bytes).
+
+    Raises:
+        ParameterError: a parameter is unknown or out of range.
+        ModelError: xacro failed.
+    """
+    import xacro  # lazy: importing hexdyn reads no files and loads no xacro machinery
+
+    overrides = dict(overrides or {})
+    validate_parameters(overrides, xacro_path)
+    path = Path(xacro_path) if xacro_path is not None else default_xacro_path()
+    mappings = {name: repr(float(value)) for name, value in overrides.items()}
+    try:
+        document = xacro.process_file(str(path), mappings=mappings)
+    except Exception as exc:
+        raise ModelError(f"xacro could not render {path}: {exc}") from exc
+    for node in list(document.childNodes):
+        if node.nodeType == node.COMMENT_NODE and (
+            "autogenerated by xacro" in node.data or "EDITING THIS FILE" in node.data
+        ):
+            document.removeChild(node)
+        elif node.nodeType == node.COMMENT_NODE and set(node.data.strip()) <= {"=", " ", "|"}:
+            document.removeChild(node)
+    changed = ", ".join(f"{k}={v:g}" for k, v in sorted(overrides.items())) or "none"
+    banner = document.createComment(_BANNER.format(source=f"xacro/{path.name}", changed=changed))
+    document.insertBefore(banner, document.documentElement)
+    return str(document.toprettyxml(indent="  "))
+
+
+def write_urdf(text: str, path: Path | str) -> Path:
+    """Write URDF text atomically (temporary file, then rename) and return the path."""
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return target

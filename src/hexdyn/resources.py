@@ -1,0 +1,49 @@
+"""Where hexdyn's shipped robot descriptions are.
+
+The xacro sources and rendered URDFs live at the top of the repository (``xacro/``, ``urdf/``)
+and ship inside the package as ``hexdyn._xacro`` and ``hexdyn._urdf``.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+from hexdyn.errors import ModelError
+
+_REPO_ROOT = Path(__file__).resolve().parents[2]
+
+
+def _package_dir(package: str, repo_folder: str) -> Path:
+    """The folder of a shipped data package: inside a wheel, or in the source tree."""
+    try:
+        return Path(str(resources.files(package)))
+    except ModuleNotFoundError:
+        pass
+    in_tree = _REPO_ROOT / repo_folder
+    if in_tree.is_dir():  # editable install or a source checkout
+        return in_tree
+    raise ModelError(  # pragma: no cover - broken installation
+        f"hexdyn's robot descriptions ({package}) are not installed; reinstall hexdyn "
+        "with `pip install -e .` from its repository"
+    )
+
+
+def xacro_dir() -> Path:
+    """Folder of the shipped xacro sources."""
+    return _package_dir("hexdyn._xacro", "xacro")
+
+
+def urdf_dir() -> Path:
+    """Folder of the shipped, rendered URDFs."""
+    return _package_dir("hexdyn._urdf", "urdf")
+
+
+def default_xacro_path() -> Path:
+    """The parametric hexapod's xacro source."""
+    return xacro_dir() / "hexapod.urdf.xacro"
+
+
+def default_urdf_path() -> Path:
+    """The committed URDF of the paper's hexapod (rendered from :func:`default_xacro_path`)."""
+    return urdf_dir() / "hexapod.urdf"

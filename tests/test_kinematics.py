@@ -1,0 +1,178 @@
+"""Leg kinematics: DH against Pinocchio, IK against FK, Jacobians three ways."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from hexdyn import InputError, JointLimitError, UnreachableTarget
+from hexdyn.kinematics import pinocchio_foot_jacobian_body
+
+LEG_INDICES = range(6)
+
+
+def random_in_limits(kin, rng, n):
+    return rng.uniform(kin.lower_rad, kin.upper_rad, size=(n, 3))
+
+
+def full_configuration(robot, leg, q_leg, base=None):
+    q = pin.neutral(robot.model)
+    if base is not None:
+        q[:7] = base
+    q[list(leg.idx_q)] = q_leg
+    return q
+
+
+@pytest.mark.parametrize("i", LEG_INDICES)
+def test_dh_fk_equals_pinocchio_foot_placement(robot, kinematics, rng, i):
+    kin, leg = kinematics[i], robot.legs[i]
+    data = robot.model.createData()
+    for q_leg in random_in_limits(kin, rng, 50):
+        q = full_configuration(robot, leg, q_leg)  # base at the origin, identity orientation
+        pin.framesForwardKinematics(robot.model, data, q)
+        foot_world = data.oMf[leg.foot_frame_id].translation
+        np.testing.assert_allclose(kin.fk_body(q_leg), foot_world, atol=1e-9)
+
+
+@pytest.mark.parametrize("i", LEG_INDICES)
+def test_dh_fk_with_a_moved_and_rotated_base(robot, kinematics, rng, i):
+    kin, leg = kinematics[i], robot.legs[i]
+    data = robot.model.createData()
+    base = pin.SE3(pin.rpy.rpyToMatrix(0.1, -0.2, 0.3), np.array([0.5, -0.2, 0.13]))
+    base_q = pin.SE3ToXYZQUAT(base)
+    q_leg = random_in_limits(kin, rng, 1)[0]
+    pin.framesForwardKinematics(robot.model, data, full_configuration(robot, leg, q_leg, base_q))
+    np.testing.assert_allclose(
+        base.act(kin.fk_body(q_leg)), data.oMf[leg.foot_frame_id].translation, atol=1e-9
+    )
+
+
+def test_fk_is_the_papers_closed_form_eqs_2_to_4(kinematics, rng):
+    kin = kinematics[0]  # a left leg: alpha_1 = +90 deg
+    l1, l2, l3 = 0.085, 0.115, 0.100
+    q = random_in_limits(kin, rng, 100)
+    t1, t2, t3 = q.T
+    reach = l1 + l2 * np.cos(t2) + l3 * np.cos(t2 + t3)
+    expected = np.stack(
+        [reach * np.cos(t1), reach * np.sin(t1), l2 * np.sin(t2) + l3 * np.sin(t2 + t3)], -1
+    )
+    np.testing.assert_allclose(kin.fk(q), expected, atol=1e-12)
+    # and 0T3's rotation, eq. 1 printed in full
+    t = kin.transforms(q)[:, 2]
+    np.testing.assert_allclose(t[:, 2, 0], np.sin(t2 + t3), atol=1e-12)
+    np.testing.assert_allclose(t[:, 0, 2], np.sin(t1), atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("foot_leg_m", "expected_deg"),
+    [
+        ((-0.07, 0.193, -0.14), (109.935, -20.792, -61.859)),
+        ((0.0, 0.230, -0.115), (90.0, -10.11, -61.36)),
+    ],
+)
+def test_ik_gives_the_papers_angles(kinematics, foot_leg_m, expected_deg):
+    q = kinematics[0].ik(foot_leg_m)
+    decimals = 3 if expected_deg[0] != 90.0 else 2
+    np.testing.assert_allclose(np.degrees(q), expected_deg, atol=0.5 * 10**-decimals)
+
+
+@pytest.mark.parametrize("i", LEG_INDICES)
+def test_right_legs_mirror_left_legs(kinematics, i):
+    target = np.array([-0.07, 0.193, -0.14])
+    q_left = kinematics[0].ik(target)
+    kin = kinematics[i]
+    side = 1 if kin.leg.side == "left" else -1
+    q = kin.ik(target * [1, side, 1])
+    np.testing.assert_allclose(q, side * q_left, atol=1e-12)
+
+
+@pytest.mark.parametrize("branch", ["knee_up", "knee_down"])
+@pytest.mark.parametrize("i", LEG_INDICES)
+def test_ik_then_fk_returns_the_target(kinematics, rng, i, branch):
+    kin = kinematics[i]
+    # a seeded sample of the reachable workspace: FK of random joint angles
+    q_true = rng.uniform([-np.pi, -np.pi / 2, -2.6], [np.pi, np.pi / 2, 2.6], size=(400, 3))
+    targets = kin.fk(q_true)
+    q = kin.ik(targets, branch, check_limits=False)
+    np.testing.assert_allclose(kin.fk(q), targets, atol=1e-9)
+    side = np.sign(np.sin(kin.alpha_rad[0]))
+    knee = side * q[:, 2]
+    assert np.all(knee <= 1e-12) if branch == "knee_up" else np.all(knee >= -1e-12)
+
+
+def test_ik_vectorises_over_leading_dimensions(kinematics):
+    targets = np.tile([-0.07, 0.193, -0.14], (4, 5, 1))
+    q = kinematics[0].ik(targets)
+    assert q.shape == (4, 5, 3)
+    np.testing.assert_allclose(q[2, 3], kinematics[0].ik(targets[2, 3]), atol=0)
+
+
+@pytest.mark.parametrize("i", LEG_INDICES)
+def test_analytic_jacobian_equals_pinocchio_and_finite_differences(robot, kinematics, rng, i):
+    kin, leg = kinematics[i], robot.legs[i]
+    for q_leg in random_in_limits(kin, rng, 10):
+        analytic = kin.jacobian_body(q_leg)
+        pinocchio = pinocchio_foot_jacobian_body(robot, full_configuration(robot, leg, q_leg), leg)
+        np.testing.assert_allclose(analytic, pinocchio, atol=1e-10)
+        eps = 1e-6
+        fd = np.stack(
+            [
+                (kin.fk_body(q_leg + eps * e) - kin.fk_body(q_leg - eps * e)) / (2 * eps)
+                for e in np.eye(3)
+            ],
+            axis=-1,
+        )
+        np.testing.assert_allclose(analytic, fd, atol=1e-8)
+
+
+@pytest.mark.parametrize("i", [0, 3])
+def test_jdot_qdot_equals_pinocchio_classical_acceleration(robot, kinematics, rng, i):
+    kin, leg = kinematics[i], robot.legs[i]
+    model, data = robot.model, robot.model.createData()
+    for q_leg, qd_leg in zip(random_in_limits(kin, rng, 5), rng.normal(size=(5, 3)), strict=True):
+        q = full_configuration(robot, leg, q_leg)
+        v = np.zeros(model.nv)
+        v[list(leg.idx_v)] = qd_leg
+        pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+        pin.updateFramePlacements(model, data)
+        acc = pin.getFrameClassicalAcceleration(
+            model, data, leg.foot_frame_id, pin.LOCAL_WORLD_ALIGNED
+        ).linear
+        np.testing.assert_allclose(kin.jdot_qdot(q_leg, qd_leg), acc, atol=1e-10)
+
+
+def test_unreachable_target_names_leg_target_and_miss(kinematics):
+    with pytest.raises(
+        UnreachableTarget,
+        match=r"leg 3 \(middle_left\) target \(0\.0000, 0\.5000, -0\.1400\) m .* is 0\.\d+ m "
+        r"beyond its reach of 0\.215 m",
+    ) as info:
+        kinematics[2].ik([0.0, 0.5, -0.14])
+    # distance from the femur joint: hypot(0.5 - 0.085, 0.14) - 0.215
+    assert info.value.miss_m == pytest.approx(np.hypot(0.415, 0.14) - 0.215, abs=1e-12)
+    assert info.value.leg == 3
+
+
+def test_too_close_target_is_unreachable(kinematics):
+    with pytest.raises(UnreachableTarget, match=r"inside its minimum reach of 0\.015 m"):
+        kinematics[0].ik([0.0, 0.085, 0.0])
+
+
+def test_solution_outside_limits_names_the_joint_and_limit(kinematics):
+    # a foot straight ahead of a left hip needs theta_1 = 0, below the coxa limit of 30 deg
+    with pytest.raises(
+        JointLimitError,
+        match=r"joint 'front_left_coxa_joint' would be at 0\.00 deg, outside its limits "
+        r"\[30\.00, 150\.00\] deg",
+    ):
+        kinematics[0].ik([0.25, 0.0, -0.10])
+
+
+def test_bad_inputs(kinematics):
+    with pytest.raises(InputError, match=r"shape \(\.\.\., 3\), got \(2,\)"):
+        kinematics[0].ik([0.1, 0.2])
+    with pytest.raises(InputError, match=r"NaN or inf"):
+        kinematics[0].ik([np.nan, 0.2, -0.1])
+    with pytest.raises(InputError, match=r"unknown IK branch 'elbow'; valid: knee_up, knee_down"):
+        kinematics[0].ik([0.0, 0.2, -0.1], "elbow")
