@@ -1,0 +1,51 @@
+import numpy as np
+import pytest
+
+from hexdyn import InputError
+from hexdyn.stability import convex_hull_2d, stability_margin, stability_over_time
+
+SQUARE = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0], [0.0, 0.0]])
+
+
+def test_hull_drops_interior_points_and_is_counter_clockwise():
+    hull = convex_hull_2d(SQUARE)
+    assert len(hull) == 4
+    x, y = hull[:, 0], hull[:, 1]
+    area = 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)
+    assert area == pytest.approx(4.0)  # positive: counter-clockwise
+
+
+@pytest.mark.parametrize(
+    ("point", "expected"),
+    [((0.0, 0.0), 1.0), ((0.5, 0.2), 0.5), ((2.0, 0.0), -1.0), ((2.0, 2.0), -np.sqrt(2.0))],
+)
+def test_margin_is_the_signed_distance_to_the_boundary(point, expected):
+    assert stability_margin(np.array(point), SQUARE) == pytest.approx(expected)
+
+
+def test_margin_of_a_tripod_triangle_against_the_inradius():
+    # equilateral triangle of side s: inradius s / (2 sqrt 3), centroid inside
+    s = 0.3
+    tri = np.array([[0.0, 0.0], [s, 0.0], [s / 2, s * np.sqrt(3) / 2]])
+    centroid = tri.mean(axis=0)
+    assert stability_margin(centroid, tri) == pytest.approx(s / (2 * np.sqrt(3)))
+
+
+def test_two_feet_give_no_positive_margin():
+    line = np.array([[0.0, -1.0], [0.0, 1.0]])
+    assert stability_margin(np.array([0.0, 0.0]), line) == 0.0
+    assert stability_margin(np.array([0.3, 0.0]), line) == pytest.approx(-0.3)
+
+
+def test_over_time_reports_the_unstable_times():
+    t = np.array([0.0, 1.0, 2.0])
+    feet = np.broadcast_to(
+        np.array([[1.0, 1.0, 0], [-1.0, 1.0, 0], [-1.0, -1.0, 0], [1.0, -1.0, 0]]), (3, 4, 3)
+    )
+    com = np.array([[0.0, 0.0, 0.1], [3.0, 0.0, 0.1], [0.0, 0.0, 0.1]])
+    contact = np.array([[True] * 4, [True] * 4, [True, True, False, False]])
+    report = stability_over_time(t, com, feet, contact)
+    np.testing.assert_allclose(report.margin_m, [1.0, -2.0, -1.0])  # 2 feet: distance to y = 1
+    np.testing.assert_array_equal(report.unstable_times_s, [1.0, 2.0])
+    with pytest.raises(InputError, match=r"contact must have shape \(3, 4\)"):
+        stability_over_time(t, com, feet, contact[:, :2])
