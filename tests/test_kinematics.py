@@ -176,3 +176,33 @@ def test_bad_inputs(kinematics):
         kinematics[0].ik([np.nan, 0.2, -0.1])
     with pytest.raises(InputError, match=r"unknown IK branch 'elbow'; valid: knee_up, knee_down"):
         kinematics[0].ik([0.0, 0.2, -0.1], "elbow")
+
+
+def paper_eqs_5_to_7(p, root_sign):
+    """The paper's printed IK, eqs. 5-7, for a left leg (the root of eq. 6 is chosen)."""
+    l1, l2, l3 = 0.085, 0.115, 0.100
+    px, py, pz = np.moveaxis(np.asarray(p), -1, 0)
+    x = np.hypot(px, py) - l1
+    a, b = 2 * l2 * x, 2 * pz * l2
+    c = x**2 + pz**2 + l2**2 - l3**2
+    theta2 = np.arctan2(c, root_sign * np.sqrt(a**2 + b**2 - c**2)) - np.arctan2(a, b)
+    theta3 = np.arccos((x**2 + pz**2 - l2**2 - l3**2) / (2 * l2 * l3))
+    return np.arctan2(py, px), theta2, theta3
+
+
+def test_paper_eq_6_minus_root_with_negated_eq_7_is_the_knee_up_branch(kinematics, rng):
+    kin = kinematics[0]
+    q_true = rng.uniform([0.6, -1.0, -2.4], [2.5, 0.6, -0.2], size=(200, 3))
+    targets = kin.fk(q_true)
+    theta1, theta2, theta3 = paper_eqs_5_to_7(targets, root_sign=-1.0)
+    q = kin.ik(targets, "knee_up", check_limits=False)
+    np.testing.assert_allclose(q[:, 0], theta1, atol=1e-12)
+    np.testing.assert_allclose(q[:, 1], (theta2 + np.pi) % (2 * np.pi) - np.pi, atol=1e-9)
+    # eq. 7 as printed has the wrong sign: the tables need theta_3 = -acos(...)
+    np.testing.assert_allclose(q[:, 2], -theta3, atol=1e-9)
+    # the + root goes with the other branch
+    _, theta2_plus, _ = paper_eqs_5_to_7(targets, root_sign=+1.0)
+    q_down = kin.ik(targets, "knee_down", check_limits=False)
+    np.testing.assert_allclose(
+        q_down[:, 1], (theta2_plus + np.pi) % (2 * np.pi) - np.pi, atol=1e-9
+    )
