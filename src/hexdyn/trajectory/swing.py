@@ -1,0 +1,412 @@
+"""Swing trajectories of one leg: from lift-off to touchdown through a raised middle point.
+
+The paper (section 3.1, eq. 8, Table 3) plans each swing joint as a quintic in time through
+the lift-off angles, the angles at a middle point, and the touchdown angles, with a velocity at
+each of the three. Everything here is in the *leg frame* (the hip frame of
+:mod:`hexdyn.kinematics`), in rad and m, with time measured from lift-off
+(``tau = t - t_lift``, 0 to ``duration_s``), as in the paper's Table 3.
+
+The middle point is the midpoint of the lift-off and touchdown foot positions, raised by
+``step_height_m`` along the body's up axis and pushed ``lateral_offset_m`` outwards (away from
+the body's sagittal plane, perpendicular to the stroke). The defaults, 0.025 m and 0.037 m, give
+the paper's middle point (0, 0.230, -0.115) m from the support line y = 0.193 m, z = -0.14 m.
+
+Middle velocity. The paper states no rule for its middle joint velocities (-24, +6, +0.25)
+deg/s; they are recovered from Table 3. No simple rule reproduces them: joint 1's is 1.8 times
+its mean swing velocity (-40 deg / 3 s), but joints 2 and 3 start and end at the same angle, so
+any rule built on ``(q_end - q_start) / T`` gives them 0, and a symmetric foot path would too.
+They correspond to a foot velocity at the middle of about (0.096, 0.012, 0.015) m/s: the foot
+is still rising (the paper's foot peaks 0.0271 m up at t = 1.77 s, not at 1.5 s) and still
+moving outwards. So the middle velocity is a choice (:data:`MIDDLE_VELOCITY_RULES`):
+
+* ``"paper"`` (default): the paper's joint velocities, scaled by ``3 s / duration_s`` (the
+  same path, traversed faster or slower) and negated on right legs (whose angles are the
+  negated mirror of the left legs'). Exactly the paper's for its 3 s swing.
+* ``"cartesian"``: the foot crosses the middle point moving parallel to the stroke at
+  ``1.875 * stroke / duration_s`` (the peak speed of a minimum-jerk stroke), mapped to joint
+  velocities by the inverse Jacobian; a reasonable choice for other robots.
+* an explicit ``(3,)`` array of joint velocities, rad/s.
+
+:func:`plan_swing` is the paper's joint-space quintic; :func:`plan_swing_cartesian` instead moves
+the foot along a Cartesian quintic through the same three points (inverse kinematics at every
+sample), which puts the apex exactly at the middle point.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+
+from hexdyn.errors import InputError, ParameterError, TrajectoryError
+from hexdyn.trajectory._checks import as_times, finite_float, positive_float
+from hexdyn.trajectory._legs import leg_axes, mirror_sign, point3, solve_jacobian
+from hexdyn.trajectory.polynomial import poly_states, quintic_through
+
+if TYPE_CHECKING:
+    from hexdyn.kinematics import DHLeg
+
+#: Ways to choose the joint velocities at the middle of a swing.
+MIDDLE_VELOCITY_RULES = ("paper", "cartesian")
+
+#: The paper's middle-of-swing joint velocities for a left leg, rad/s, for a 3 s swing.
+PAPER_MIDDLE_VELOCITY_RAD_S = np.radians([-24.0, 6.0, 0.25])
+#: The swing time the paper's middle velocities belong to, s.
+PAPER_SWING_TIME_S = 3.0
+#: Peak speed of a minimum-jerk stroke over its mean speed.
+MIN_JERK_PEAK_RATIO = 1.875
+
+
+@dataclass(frozen=True)
+class SwingParams:
+    """How a swing is shaped; one value serves every leg.
+
+    Args:
+        step_height_m: rise of the middle point above the midpoint of lift-off and touchdown,
+            m, >= 0 (the paper: 0.025 m).
+        lateral_offset_m: outward shift of the middle point, m (the paper: 0.037 m; negative
+            pulls the foot inwards).
+        middle_velocity: ``"paper"``, ``"cartesian"`` (see the module docstring) or a ``(3,)``
+            sequence of joint velocities at the middle, rad/s (stored as a tuple).
+        middle_fraction: when the middle point is reached, as a fraction of the swing time, in
+            (0, 1) (the paper: 0.5).
+        branch: inverse-kinematics branch, ``"knee_up"`` (the paper's) or ``"knee_down"``.
+
+    Raises:
+        ParameterError: if a number is not finite or out of range.
+        InputError: if ``middle_velocity`` is an unknown rule or not 3 finite numbers.
+    """
+
+    step_height_m: float = 0.025
+    lateral_offset_m: float = 0.037
+    middle_velocity: str | tuple[float, float, float] = "paper"
+    middle_fraction: float = 0.5
+    branch: str = "knee_up"
+
+    def __post_init__(self) -> None:
+        height = finite_float("step_height_m", self.step_height_m, " m")
+        if height < 0.0:
+            raise ParameterError(
+                "step_height_m", self.step_height_m, f"step_height_m must be >= 0 m, got {height}"
+            )
+        object.__setattr__(self, "step_height_m", height)
+        object.__setattr__(
+            self, "lateral_offset_m", finite_float("lateral_offset_m", self.lateral_offset_m, " m")
+        )
+        fraction = finite_float("middle_fraction", self.middle_fraction)
+        if not 0.0 < fraction < 1.0:
+            raise ParameterError(
+                "middle_fraction",
+                self.middle_fraction,
+                f"middle_fraction must be in (0, 1) (0.5 is mid-swing), got {fraction}",
+            )
+        object.__setattr__(self, "middle_fraction", fraction)
+        rule = self.middle_velocity
+        if isinstance(rule, str):
+            if rule not in MIDDLE_VELOCITY_RULES:
+                raise InputError(
+                    f"unknown middle_velocity rule {rule!r}; valid: "
+                    f"{', '.join(MIDDLE_VELOCITY_RULES)}, or 3 joint velocities in rad/s"
+                )
+        else:
+            values = np.asarray(rule, dtype=float)
+            if values.shape != (3,) or not np.all(np.isfinite(values)):
+                raise InputError(
+                    "middle_velocity must be 'paper', 'cartesian' or 3 finite joint velocities "
+                    f"(rad/s), got {rule!r}"
+                )
+            object.__setattr__(self, "middle_velocity", tuple(float(v) for v in values))
+        if self.branch not in ("knee_up", "knee_down"):
+            raise InputError(f"unknown IK branch {self.branch!r}; valid: knee_up, knee_down")
+
+
+class SwingTrajectory(NamedTuple):
+    """One leg's swing sampled at given times (leg frame).
+
+    Attributes:
+        tau_s: ``(N,)`` sample times since lift-off, s.
+        q: ``(N, 3)`` joint angles, rad.
+        qd: ``(N, 3)`` joint velocities, rad/s.
+        qdd: ``(N, 3)`` joint accelerations, rad/s^2.
+        foot_leg: ``(N, 3)`` foot position in the leg frame, m (forward kinematics of ``q``).
+        coeffs: ``(3, 6)`` quintic coefficients in powers of ``tau`` (lowest first): of the
+            joint angles (rad) for a joint-space swing, of the foot position (m) for a
+            Cartesian swing.
+        space: ``"joint"`` or ``"cartesian"``.
+        q_middle: ``(3,)`` joint angles at the middle point, rad.
+        qd_middle: ``(3,)`` joint velocities at the middle point, rad/s.
+    """
+
+    tau_s: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    foot_leg: np.ndarray
+    coeffs: np.ndarray
+    space: str
+    q_middle: np.ndarray
+    qd_middle: np.ndarray
+
+
+def swing_middle_point(
+    p_lift_leg: Sequence[float] | np.ndarray,
+    p_touch_leg: Sequence[float] | np.ndarray,
+    *,
+    step_height_m: float,
+    lateral_offset_m: float,
+    up_leg: Sequence[float] | np.ndarray = (0.0, 0.0, 1.0),
+    outward_leg: Sequence[float] | np.ndarray = (0.0, 1.0, 0.0),
+) -> np.ndarray:
+    """The middle point of a swing, leg frame, m.
+
+    ``midpoint + step_height_m * up + lateral_offset_m * outward``, where ``outward`` is the
+    given outward direction made horizontal and perpendicular to the stroke.
+
+    Args:
+        p_lift_leg: ``(3,)`` foot position at lift-off, m.
+        p_touch_leg: ``(3,)`` foot position at touchdown, m.
+        step_height_m: rise above the midpoint, m.
+        lateral_offset_m: outward shift, m.
+        up_leg: ``(3,)`` the body's up direction in the leg frame.
+        outward_leg: ``(3,)`` the outward direction in the leg frame (+y for the paper's left
+            legs, -y for the right legs).
+
+    Returns:
+        ``(3,)`` the middle point, m.
+
+    Raises:
+        InputError: if a shape is wrong, or a lateral offset is asked for along an outward
+            direction that is vertical or along the stroke.
+    """
+    p0 = point3("p_lift_leg", p_lift_leg)
+    p1 = point3("p_touch_leg", p_touch_leg)
+    up = point3("up_leg", up_leg)
+    up = up / np.linalg.norm(up)
+    out = point3("outward_leg", outward_leg)
+    stroke = p1 - p0
+    stroke_h = stroke - np.dot(stroke, up) * up
+    out = out - np.dot(out, up) * up
+    norm_s = np.linalg.norm(stroke_h)
+    if norm_s > 1e-12:
+        out = out - np.dot(out, stroke_h) / norm_s**2 * stroke_h
+    norm_o = np.linalg.norm(out)
+    if norm_o < 1e-9:
+        if lateral_offset_m != 0.0:
+            raise InputError(
+                "the outward direction has no horizontal component across the stroke (a leg "
+                "on the body's centre line?); set lateral_offset_m = 0, or give outward_leg"
+            )
+        out = np.zeros(3)
+    else:
+        out = out / norm_o
+    return 0.5 * (p0 + p1) + step_height_m * up + lateral_offset_m * out
+
+
+def _middle_velocity(
+    kin: DHLeg,
+    params: SwingParams,
+    q_mid: np.ndarray,
+    stroke_leg: np.ndarray,
+    duration: float,
+) -> np.ndarray:
+    rule = params.middle_velocity
+    if rule == "paper":
+        return mirror_sign(kin) * PAPER_MIDDLE_VELOCITY_RAD_S * (PAPER_SWING_TIME_S / duration)
+    if rule == "cartesian":
+        v_mid = MIN_JERK_PEAK_RATIO * stroke_leg / duration
+        return solve_jacobian(kin, q_mid[None, :], v_mid[None, :], None)[0]
+    return np.asarray(rule, dtype=float)
+
+
+def _joint_velocity_from_foot(kin: DHLeg, q: np.ndarray, v_leg: object, name: str) -> np.ndarray:
+    if v_leg is None:
+        return np.zeros(3)
+    v = point3(name, v_leg)
+    return solve_jacobian(kin, q[None, :], v[None, :], None)[0]
+
+
+def _check_duration_and_times(
+    duration_s: float, tau_s: Sequence[float] | np.ndarray
+) -> tuple[float, np.ndarray]:
+    duration = positive_float("duration_s", duration_s, " s", "the swing time")
+    tau = as_times(tau_s, "tau_s")
+    tol = 1e-9 * max(1.0, duration)
+    outside = np.flatnonzero((tau < -tol) | (tau > duration + tol))
+    if outside.size:
+        raise TrajectoryError(
+            f"swing sample times must lie in [0, {duration:g}] s after lift-off; "
+            f"tau_s[{outside[0]}] = {tau[outside[0]]:g} s"
+        )
+    return duration, np.clip(tau, 0.0, duration)
+
+
+def plan_swing(
+    kin: DHLeg,
+    p_lift_leg: Sequence[float] | np.ndarray,
+    p_touch_leg: Sequence[float] | np.ndarray,
+    duration_s: float,
+    tau_s: Sequence[float] | np.ndarray,
+    params: SwingParams | None = None,
+    *,
+    v_lift_leg: Sequence[float] | np.ndarray | None = None,
+    v_touch_leg: Sequence[float] | np.ndarray | None = None,
+) -> SwingTrajectory:
+    """The paper's joint-space swing: one quintic per joint (eq. 8, Table 3).
+
+    Joint angles at lift-off, middle and touchdown come from inverse kinematics of the foot
+    positions; the joint velocities at lift-off and touchdown from the foot velocities there
+    (zero by default: with the paper's rest-to-rest body the support foot is at rest in the
+    leg frame at both switching instants); the middle velocity from ``params.middle_velocity``.
+
+    Args:
+        kin: the leg's kinematics (:class:`hexdyn.kinematics.DHLeg`).
+        p_lift_leg: ``(3,)`` foot position at lift-off, leg frame, m.
+        p_touch_leg: ``(3,)`` foot position at touchdown, leg frame, m.
+        duration_s: swing time, s, > 0.
+        tau_s: ``(N,)`` sample times since lift-off, s, in ``[0, duration_s]``.
+        params: the swing's shape; :class:`SwingParams` defaults (the paper's) when None.
+        v_lift_leg: ``(3,)`` foot velocity at lift-off, leg frame, m/s (default zero).
+        v_touch_leg: ``(3,)`` foot velocity at touchdown, leg frame, m/s (default zero).
+
+    Returns:
+        :class:`SwingTrajectory` with joint-angle coefficients ``(3, 6)`` in rad and powers of
+        ``tau`` (s).
+
+    Raises:
+        UnreachableTarget: a boundary or middle point is out of the leg's reach.
+        JointLimitError: an IK solution is outside the joint limits.
+        TrajectoryError: sample times outside the swing, or a singular Jacobian where a
+            velocity must be mapped.
+        ParameterError, InputError: bad numbers or shapes.
+    """
+    params = SwingParams() if params is None else params
+    duration, tau = _check_duration_and_times(duration_s, tau_s)
+    p0 = point3("p_lift_leg", p_lift_leg)
+    p1 = point3("p_touch_leg", p_touch_leg)
+    up, outward = leg_axes(kin)
+    p_mid = swing_middle_point(
+        p0,
+        p1,
+        step_height_m=params.step_height_m,
+        lateral_offset_m=params.lateral_offset_m,
+        up_leg=up,
+        outward_leg=outward,
+    )
+    q0, q_mid, q1 = kin.ik(np.stack([p0, p_mid, p1]), params.branch)
+    qd0 = _joint_velocity_from_foot(kin, q0, v_lift_leg, "v_lift_leg")
+    qd1 = _joint_velocity_from_foot(kin, q1, v_touch_leg, "v_touch_leg")
+    qd_mid = _middle_velocity(kin, params, q_mid, p1 - p0, duration)
+    t_mid = params.middle_fraction * duration
+    coeffs = quintic_through(0.0, q0, qd0, t_mid, q_mid, qd_mid, duration, q1, qd1)
+    states = poly_states(coeffs, tau)
+    return SwingTrajectory(
+        tau_s=tau,
+        q=states.position,
+        qd=states.velocity,
+        qdd=states.acceleration,
+        foot_leg=kin.fk(states.position),
+        coeffs=coeffs,
+        space="joint",
+        q_middle=q_mid,
+        qd_middle=qd_mid,
+    )
+
+
+def plan_swing_cartesian(
+    kin: DHLeg,
+    p_lift_leg: Sequence[float] | np.ndarray,
+    p_touch_leg: Sequence[float] | np.ndarray,
+    duration_s: float,
+    tau_s: Sequence[float] | np.ndarray,
+    params: SwingParams | None = None,
+    *,
+    v_lift_leg: Sequence[float] | np.ndarray | None = None,
+    v_touch_leg: Sequence[float] | np.ndarray | None = None,
+    v_middle_leg: Sequence[float] | np.ndarray | None = None,
+) -> SwingTrajectory:
+    """A swing whose foot follows a Cartesian quintic through the same three points.
+
+    Each foot coordinate is a quintic through lift-off, middle point and touchdown; the joints
+    follow by inverse kinematics at every sample, ``qd = J^-1 p'`` and
+    ``qdd = J^-1 (p'' - J' qd)``. The default middle velocity is horizontal, along the
+    stroke, at ``1.875 * stroke / duration_s``, so each coordinate of a symmetric swing is a
+    minimum-jerk profile and the apex is exactly the middle point.
+    ``params.middle_velocity`` is not used.
+
+    Args:
+        kin: the leg's kinematics (:class:`hexdyn.kinematics.DHLeg`).
+        p_lift_leg: ``(3,)`` foot position at lift-off, leg frame, m.
+        p_touch_leg: ``(3,)`` foot position at touchdown, leg frame, m.
+        duration_s: swing time, s, > 0.
+        tau_s: ``(N,)`` sample times since lift-off, s, in ``[0, duration_s]``.
+        params: the swing's shape (step height, lateral offset, middle fraction, IK branch).
+        v_lift_leg: ``(3,)`` foot velocity at lift-off, m/s (default zero).
+        v_touch_leg: ``(3,)`` foot velocity at touchdown, m/s (default zero).
+        v_middle_leg: ``(3,)`` foot velocity at the middle point, m/s.
+
+    Returns:
+        :class:`SwingTrajectory` with foot-position coefficients ``(3, 6)`` in m and powers of
+        ``tau`` (s).
+
+    Raises:
+        UnreachableTarget: a sample of the foot path is out of reach (the message gives its
+            time since lift-off).
+        JointLimitError: an IK solution is outside the joint limits.
+        TrajectoryError: sample times outside the swing, or a singular Jacobian.
+        ParameterError, InputError: bad numbers or shapes.
+    """
+    params = SwingParams() if params is None else params
+    duration, tau = _check_duration_and_times(duration_s, tau_s)
+    p0 = point3("p_lift_leg", p_lift_leg)
+    p1 = point3("p_touch_leg", p_touch_leg)
+    up, outward = leg_axes(kin)
+    p_mid = swing_middle_point(
+        p0,
+        p1,
+        step_height_m=params.step_height_m,
+        lateral_offset_m=params.lateral_offset_m,
+        up_leg=up,
+        outward_leg=outward,
+    )
+    v0 = np.zeros(3) if v_lift_leg is None else point3("v_lift_leg", v_lift_leg)
+    v1 = np.zeros(3) if v_touch_leg is None else point3("v_touch_leg", v_touch_leg)
+    if v_middle_leg is None:
+        stroke = p1 - p0
+        stroke_h = stroke - np.dot(stroke, up) * up
+        vm = MIN_JERK_PEAK_RATIO * stroke_h / duration
+    else:
+        vm = point3("v_middle_leg", v_middle_leg)
+    t_mid = params.middle_fraction * duration
+    coeffs = quintic_through(0.0, p0, v0, t_mid, p_mid, vm, duration, p1, v1)
+    foot = poly_states(coeffs, tau)
+    q = kin.ik(foot.position, params.branch, time_s=tau)
+    qd = solve_jacobian(kin, q, foot.velocity, tau)
+    qdd = solve_jacobian(kin, q, foot.acceleration - kin.jdot_qdot(q, qd), tau)
+    q_mid = kin.ik(p_mid, params.branch)
+    qd_mid = solve_jacobian(kin, q_mid[None, :], vm[None, :], None)[0]
+    return SwingTrajectory(
+        tau_s=tau,
+        q=q,
+        qd=qd,
+        qdd=qdd,
+        foot_leg=kin.fk(q),
+        coeffs=coeffs,
+        space="cartesian",
+        q_middle=q_mid,
+        qd_middle=qd_mid,
+    )
+
+
+__all__ = [
+    "MIDDLE_VELOCITY_RULES",
+    "MIN_JERK_PEAK_RATIO",
+    "PAPER_MIDDLE_VELOCITY_RAD_S",
+    "PAPER_SWING_TIME_S",
+    "SwingParams",
+    "SwingTrajectory",
+    "plan_swing",
+    "plan_swing_cartesian",
+    "swing_middle_point",
+]
