@@ -1,0 +1,230 @@
+"""Joint torques from a motion and the foot forces, split into their four parts.
+
+The equation of motion of the whole robot (floating base and legs),
+
+    tau = M(q) qdd + H(q, qd) + G(q) - J(q)^T F,
+
+with F the force the ground exerts on each foot (world frame), gives the joint torques in its
+leg-joint rows. The paper's eq. 10 writes ``+ J^T F`` with F the force of the foot on the
+ground: the same equation. The base rows give the *base residual*: the wrench an external agent
+would have to apply to the base for the motion to happen with these foot forces. It is zero when
+the foot forces balance the whole body (gravity and the inertia of the trunk and the legs).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hexdyn.dynamics import DynamicsTerms, compute_dynamics_terms
+from hexdyn.errors import InputError
+from hexdyn.model.robot import Robot
+
+TERM_NAMES = ("M", "H", "G", "F")
+"""The keys of :class:`TorqueTerms`: inertial, Coriolis/centrifugal, gravity, contact."""
+
+
+class TorqueTerms(dict[str, np.ndarray]):
+    """The four parts of the joint torques, by name, and the base residual.
+
+    A ``dict`` with the keys ``"M"`` (M(q) qdd), ``"H"`` (Coriolis and centrifugal), ``"G"``
+    (gravity) and ``"F"`` (contact, ``-J^T f``), each in N·m, of the shape of the joint torques
+    ((n_joints,) for one state, (N, n_joints) for a batch), columns in ``joint_names`` order;
+    ``M + H + G + F`` equals the joint torques exactly.
+
+    Attributes:
+        base_residual: the base rows of ``M qdd + H + G - J^T f``, (6,) or (N, 6) for a
+            floating base, (0,) or (N, 0) for a fixed one: the force (N) and the moment (N·m,
+            about the base origin), both in base-frame axes, still missing for the motion to
+            happen with these foot forces. Zero when the forces balance the whole body.
+        joint_names: the joint of each torque column.
+    """
+
+    def __init__(
+        self,
+        *,
+        M: np.ndarray,
+        H: np.ndarray,
+        G: np.ndarray,
+        F: np.ndarray,
+        base_residual: np.ndarray,
+        joint_names: tuple[str, ...],
+    ) -> None:
+        super().__init__(M=M, H=H, G=G, F=F)
+        self.base_residual = base_residual
+        self.joint_names = joint_names
+
+    def total(self) -> np.ndarray:
+        """The joint torques ``M + H + G + F``, N·m."""
+        return self["M"] + self["H"] + self["G"] + self["F"]
+
+    def base_residual_norm(self) -> np.ndarray:
+        """Euclidean norms of the residual force (N) and moment (N·m), (..., 2)."""
+        residual = np.asarray(self.base_residual)
+        if residual.shape[-1] == 0:
+            return np.zeros((*residual.shape[:-1], 2))
+        return np.stack(
+            [
+                np.linalg.norm(residual[..., :3], axis=-1),
+                np.linalg.norm(residual[..., 3:], axis=-1),
+            ],
+            axis=-1,
+        )
+
+    def __repr__(self) -> str:
+        shape = np.shape(self["M"])
+        return f"TorqueTerms(keys={list(self)}, shape={shape}, joints={len(self.joint_names)})"
+
+
+def _base_rows(robot: Robot) -> np.ndarray:
+    """Indices in v of the floating base (the free-flyer root), (6,) or (0,)."""
+    model = robot.model
+    for j in range(1, model.njoints):
+        if model.joints[j].shortname() == "JointModelFreeFlyer" and model.parents[j] == 0:
+            return np.arange(model.idx_vs[j], model.idx_vs[j] + 6)
+    return np.zeros(0, dtype=int)
+
+
+def _check_forces(robot: Robot, foot_forces: object, n_samples: int, single: bool) -> np.ndarray:
+    """Foot forces as (N, n_legs, 3) float, validated."""
+    n_legs = robot.n_legs
+    expected = (n_legs, 3) if single else (n_samples, n_legs, 3)
+    try:
+        forces = np.asarray(foot_forces, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"foot_forces must be a numeric array of shape {expected}: {exc}") from exc
+    if forces.shape != expected:
+        what = "one state" if single else f"{n_samples} samples"
+        raise InputError(
+            f"foot_forces must have shape {expected} ({what}, {n_legs} legs, xyz), "
+            f"got {forces.shape}"
+        )
+    finite = np.isfinite(forces)
+    if not finite.all():
+        where = tuple(int(i) for i in np.argwhere(~finite)[0])
+        raise InputError(f"foot_forces contains NaN or inf (at index {where})")
+    return forces[None] if single else forces
+
+
+def torques_from_terms(
+    robot: Robot, terms: DynamicsTerms, foot_forces: np.ndarray
+) -> tuple[np.ndarray, TorqueTerms]:
+    """Joint torques from precomputed dynamics terms and foot forces, without recomputing.
+
+    Args:
+        robot: the robot the terms were computed for.
+        terms: the :class:`~hexdyn.dynamics.DynamicsTerms` of N states.
+        foot_forces: force of the ground on each foot, N, world frame, (N, n_legs, 3), legs in
+            ``robot.legs`` order; zero for a foot in swing.
+
+    Returns:
+        ``tau``, the joint torques, N·m, (N, n_joints), columns in ``robot.joint_names`` order,
+        and the :class:`TorqueTerms` ("M", "H", "G", "F", each (N, n_joints), and the base
+        residual (N, 6)).
+
+    Raises:
+        InputError: the terms do not belong to this robot (nv or number of legs), or
+            ``foot_forces`` has the wrong shape or contains NaN or inf.
+    """
+    if not isinstance(terms, DynamicsTerms):
+        raise InputError(
+            f"terms must be a hexdyn.dynamics.DynamicsTerms, got {type(terms).__name__}"
+        )
+    model = robot.model
+    if terms.nv != model.nv or terms.n_legs != robot.n_legs:
+        raise InputError(
+            f"terms have nv = {terms.nv} and {terms.n_legs} legs, but robot "
+            f"{model.name!r} has nv = {model.nv} and {robot.n_legs} legs; compute them with "
+            "compute_dynamics_terms(robot, ...)"
+        )
+    forces = _check_forces(robot, foot_forces, terms.n_samples, single=False)
+    # J^T f summed over the feet, (N, nv)
+    contact = np.einsum("nlkv,nlk->nv", terms.foot_jacobians, forces)
+    joints = robot.idx_v_joints
+    inertial = terms.inertial[:, joints]
+    nonlinear = terms.nonlinear_h[:, joints]
+    gravity = terms.gravity[:, joints]
+    contact_joints = -contact[:, joints]
+    tau = inertial + nonlinear + gravity + contact_joints
+    base = _base_rows(robot)
+    base_residual = (
+        terms.inertial[:, base] + terms.nonlinear_h[:, base] + terms.gravity[:, base]
+    ) - contact[:, base]
+    return tau, TorqueTerms(
+        M=inertial,
+        H=nonlinear,
+        G=gravity,
+        F=contact_joints,
+        base_residual=base_residual,
+        joint_names=robot.joint_names,
+    )
+
+
+def joint_torques(
+    robot: Robot,
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    foot_forces: np.ndarray,
+    *,
+    method: str = "fast",
+) -> tuple[np.ndarray, TorqueTerms]:
+    """Joint torques of one state or a batch, split into inertial, Coriolis, gravity, contact.
+
+    Args:
+        robot: the robot.
+        q: configuration (nq,) or configurations (N, nq): [x, y, z (m), qx, qy, qz, qw,
+            joints (rad)].
+        v: velocity (nv,) or (N, nv): [linear (m/s), angular (rad/s), both base frame,
+            joints (rad/s)].
+        a: acceleration (nv,) or (N, nv), the time derivative of ``v``.
+        foot_forces: force of the ground on each foot, N, world frame, (n_legs, 3) or
+            (N, n_legs, 3), legs in ``robot.legs`` order; zero for a foot in swing.
+        method: how the dynamics terms are computed, ``"fast"`` or ``"reference"`` (see
+            :func:`hexdyn.dynamics.compute_dynamics_terms`).
+
+    Returns:
+        ``tau``, the joint torques, N·m, (n_joints,) or (N, n_joints), in
+        ``robot.joint_names`` order (the leg joints; the base rows are in
+        ``terms.base_residual``), and the :class:`TorqueTerms` ``{"M", "H", "G", "F"}``, each
+        of the shape of ``tau``, ``F = -J^T f``, ``M + H + G + F == tau``.
+
+    Raises:
+        InputError: a shape is wrong (all inputs must be one state or all a batch of the same
+            N), a value is NaN or inf, a quaternion is not of unit norm, or ``method`` is
+            unknown.
+        ModelError: Pinocchio fails on the robot's model.
+
+    Example:
+        >>> from hexdyn.model.robot import load_robot
+        >>> robot = load_robot()
+        >>> q = robot.neutral_configuration()
+        >>> tau, terms = joint_torques(robot, q, np.zeros(24), np.zeros(24), np.zeros((6, 3)))
+        >>> tau.shape, sorted(terms)
+        ((18,), ['F', 'G', 'H', 'M'])
+    """
+    q_shape = np.shape(q)
+    single = len(q_shape) == 1
+    if len(q_shape) in (1, 2):
+        for name, x in (("v", v), ("a", a)):
+            if np.ndim(x) != len(q_shape):
+                expected = f"({robot.model.nv},)" if single else f"({q_shape[0]}, {robot.model.nv})"
+                raise InputError(
+                    f"{name} must have shape {expected} like q {q_shape} (one state or a batch "
+                    f"for all inputs), got {np.shape(x)}"
+                )
+    terms = compute_dynamics_terms(robot, q, v, a, method=method)
+    forces = _check_forces(robot, foot_forces, terms.n_samples, single=single)
+    tau, parts = torques_from_terms(robot, terms, forces)
+    if not single:
+        return tau, parts
+    return tau[0], TorqueTerms(
+        M=parts["M"][0],
+        H=parts["H"][0],
+        G=parts["G"][0],
+        F=parts["F"][0],
+        base_residual=parts.base_residual[0],
+        joint_names=parts.joint_names,
+    )
+
+
+__all__ = ["TERM_NAMES", "TorqueTerms", "joint_torques", "torques_from_terms"]
