@@ -6,6 +6,7 @@ a robot description (a parametric xacro hexapod by default, any legged URDF othe
 
 from __future__ import annotations
 
+from hexdyn.analysis import ForceOptions, analyze
 from hexdyn.errors import (
     ConvergenceError,
     GaitError,
@@ -22,12 +23,18 @@ from hexdyn.errors import (
     ViewerError,
 )
 from hexdyn.model import Leg, Robot, load_robot
+from hexdyn.motion import GaitPlan, plan_motion
+from hexdyn.result import GaitAnalysis
+from hexdyn.torques import TorqueTerms, joint_torques
 
 __version__ = "0.1.0"
 
 __all__ = [
     "ConvergenceError",
+    "ForceOptions",
+    "GaitAnalysis",
     "GaitError",
+    "GaitPlan",
     "HexdynError",
     "InfeasibleContact",
     "InputError",
@@ -38,9 +45,13 @@ __all__ = [
     "ParameterError",
     "Robot",
     "SolverError",
+    "TorqueTerms",
     "TrajectoryError",
     "UnreachableTarget",
     "ViewerError",
     "__version__",
+    "analyze",
+    "joint_torques",
     "load_robot",
+    "plan_motion",
 ]

@@ -1,0 +1,196 @@
+"""The analysis pipeline against independent checks: balances, cones, RNEA, mirror, the paper."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import hexdyn
+from hexdyn import ForceOptions, InputError, ParameterError, SolverError, analyze, joint_torques
+
+G = 9.81
+MASS = 4.016
+
+
+@pytest.fixture(scope="module")
+def paper(robot):
+    return analyze(robot, force_model="paper", rate_hz=100.0)
+
+
+@pytest.fixture(scope="module")
+def qp(robot):
+    return analyze(robot, force_model="qp", mu=0.5, rate_hz=100.0)
+
+
+@pytest.fixture(scope="module")
+def whole_body(robot):
+    return analyze(robot, force_model="whole-body", mu=0.5, rate_hz=100.0)
+
+
+def test_shapes_and_names(robot, qp):
+    n = 600
+    assert qp.t.shape == (n,)
+    assert qp.q.shape == (n, robot.model.nq) and qp.v.shape == (n, robot.model.nv)
+    assert qp.foot_forces.shape == (n, 6, 3) and qp.contact.shape == (n, 6)
+    assert qp.tau.shape == (n, 18) and set(qp.tau_terms) == {"M", "H", "G", "F"}
+    assert qp.joint_names == robot.joint_names
+    total = sum(qp.tau_terms[k] for k in ("M", "H", "G", "F"))
+    np.testing.assert_allclose(total, qp.tau, atol=1e-12)
+    assert np.all(np.isfinite(qp.tau))
+
+
+def test_paper_model_reproduces_the_papers_peak_forces(paper):
+    fz = paper.foot_forces[..., 2]
+    middle = fz[:, [2, 3]].max()
+    corner = fz[:, [0, 1, 4, 5]].max()
+    assert middle == pytest.approx(19.7, rel=0.01)
+    assert corner == pytest.approx(15.9, rel=0.01)
+    # the vertical forces of the support legs add up to the weight (the paper's remark)
+    np.testing.assert_allclose(fz.sum(axis=1), MASS * G, rtol=1e-9)
+
+
+def test_swing_feet_carry_nothing(qp, whole_body, paper):
+    for result in (qp, whole_body, paper):
+        assert np.all(result.foot_forces[~result.contact] == 0.0)
+
+
+def test_paper_forces_balance_the_body_wrench(paper):
+    body = paper.q[:, :3]
+    acc = paper.a[:, :3]
+    required = MASS * (acc - np.array([0.0, 0.0, -G]))
+    np.testing.assert_allclose(paper.foot_forces.sum(axis=1), required, atol=1e-9)
+    moments = np.cross(paper.foot_positions - body[:, None, :], paper.foot_forces).sum(axis=1)
+    np.testing.assert_allclose(moments, 0.0, atol=1e-9)
+
+
+def test_whole_body_forces_balance_newtons_law_of_the_whole_robot(whole_body):
+    # the base rows of RNEA are zeroed by the forces ...
+    assert np.abs(whole_body.base_residual).max() < 1e-3
+    # ... and independently: sum f = m_total (c'' - g), c'' from finite differences of the CoM
+    dt = whole_body.t[1] - whole_body.t[0]
+    com = whole_body.com
+    acc = (com[2:] - 2 * com[1:-1] + com[:-2]) / dt**2
+    required = MASS * (acc - np.array([0.0, 0.0, -G]))
+    total = whole_body.foot_forces.sum(axis=1)[1:-1]
+    # skip samples next to the body's acceleration corners and the phase switches
+    jumps = np.flatnonzero(np.abs(np.diff(whole_body.a[:, 0])) > 1e-9)
+    ok = np.ones(len(total), dtype=bool)
+    for j in jumps:
+        ok[max(j - 2, 0) : j + 2] = False
+    np.testing.assert_allclose(total[ok], required[ok], atol=5e-3)
+
+
+def test_qp_forces_lie_in_their_cones(qp):
+    f = qp.foot_forces[qp.contact]
+    assert np.all(f[:, 2] >= -1e-9)
+    tangential = np.linalg.norm(f[:, :2], axis=1)
+    assert np.all(tangential <= 0.5 * f[:, 2] + 1e-9)
+
+
+def test_rnea_equals_m_qdd_plus_h_plus_g_at_every_sample(robot, qp):
+    model, data = robot.model, robot.model.createData()
+    joints = robot.idx_v_joints
+    for k in range(0, len(qp.t), 7):
+        q, v, a = qp.q[k], qp.v[k], qp.a[k]
+        mass_matrix = pin.crba(model, data, q)
+        mass_matrix = np.triu(mass_matrix) + np.triu(mass_matrix, 1).T
+        nle = pin.nonLinearEffects(model, data, q, v)
+        gravity = pin.computeGeneralizedGravity(model, data, q)
+        np.testing.assert_allclose(qp.tau_terms["M"][k], (mass_matrix @ a)[joints], atol=1e-9)
+        np.testing.assert_allclose(qp.tau_terms["G"][k], gravity[joints], atol=1e-9)
+        np.testing.assert_allclose(qp.tau_terms["H"][k], (nle - gravity)[joints], atol=1e-9)
+        rnea = pin.rnea(model, data, q, v, a)
+        jac_t_f = sum(
+            pin.computeFrameJacobian(model, data, q, leg.foot_frame_id, pin.LOCAL_WORLD_ALIGNED)[
+                :3
+            ].T
+            @ qp.foot_forces[k, i]
+            for i, leg in enumerate(robot.legs)
+        )
+        np.testing.assert_allclose(qp.tau[k], (rnea - jac_t_f)[joints], atol=1e-9)
+
+
+def test_swing_torques_are_the_free_legs_dynamics(robot, qp):
+    """A swinging leg on a translating trunk is a fixed-base leg under gravity g - a_body."""
+    fixed = hexdyn.load_robot(floating_base=False)
+    model, data = fixed.model, fixed.model.createData()
+    for k in range(0, len(qp.t), 11):
+        model.gravity = pin.Motion(np.array([0.0, 0.0, -G]) - qp.a[k, :3], np.zeros(3))
+        tau_fixed = pin.rnea(model, data, qp.q[k, 7:], qp.v[k, 6:], qp.a[k, 6:])
+        for i, leg in enumerate(robot.legs):
+            if qp.contact[k, i]:
+                continue
+            cols = [3 * i, 3 * i + 1, 3 * i + 2]
+            np.testing.assert_allclose(qp.tau[k, cols], tau_fixed[cols], atol=1e-10)
+
+
+def test_torque_query_api_equals_the_pipeline(robot, qp):
+    tau, terms = joint_torques(robot, qp.q, qp.v, qp.a, qp.foot_forces)
+    np.testing.assert_allclose(tau, qp.tau, atol=1e-9)
+    for key in ("M", "H", "G", "F"):
+        np.testing.assert_allclose(terms[key], qp.tau_terms[key], atol=1e-9)
+    one, _ = joint_torques(robot, qp.q[123], qp.v[123], qp.a[123], qp.foot_forces[123])
+    np.testing.assert_allclose(one, qp.tau[123], atol=1e-9)
+
+
+def test_left_and_right_legs_mirror(qp):
+    # tripod B = mirror of tripod A half a cycle later: leg 2 at t + 3 s mirrors leg 1 at t
+    half = 300
+    for left, right in ((0, 1), (2, 3), (4, 5)):
+        tau_l = qp.tau[:half, 3 * left : 3 * left + 3]
+        tau_r = qp.tau[half:, 3 * right : 3 * right + 3]
+        np.testing.assert_allclose(tau_r, -tau_l, atol=1e-6)
+        f_l = qp.foot_forces[:half, left]
+        f_r = qp.foot_forces[half:, right]
+        np.testing.assert_allclose(f_r, f_l * [1, -1, 1], atol=1e-6)
+
+
+def test_large_friction_qp_equals_least_squares(robot, paper):
+    loose = analyze(robot, force_model="qp", mu=100.0)
+    np.testing.assert_allclose(loose.foot_forces, paper.foot_forces, atol=1e-4)
+    assert np.all(loose.force_status == "optimal")
+
+
+def test_tiny_friction_is_reported_not_hidden(robot):
+    # the body's 0.45 N inertial force during the ramps needs mu >= 0.45 / 39.4 = 0.0114
+    messages = []
+    result = analyze(robot, force_model="qp", mu=1e-3, progress=messages.append)
+    unbalanced = result.force_status == "unbalanced"
+    ramps = np.abs(result.a[:, 0]) > 1e-9
+    np.testing.assert_array_equal(unbalanced, ramps)
+    assert np.all(result.wrench_residual[unbalanced] > 0.1)
+    assert np.all(np.isfinite(result.foot_forces))
+    assert any("could not be balanced" in m for m in messages)
+    assert result.summary()["force_status_counts"]["unbalanced"] == int(ramps.sum())
+
+
+def test_stability_margin_is_positive_for_the_papers_tripod(qp):
+    assert qp.stability_margin.min() > 0.03
+
+
+def test_summary_and_exports(tmp_path, qp):
+    from hexdyn.report import write_csv, write_json, write_npz
+
+    summary = qp.summary()
+    assert len(summary["joints"]) == 18 and len(summary["legs"]) == 6
+    write_csv(qp, tmp_path / "a.csv")
+    write_json(qp, tmp_path / "a.json")
+    write_npz(qp, tmp_path / "a.npz")
+    table = np.genfromtxt(tmp_path / "a.csv", delimiter=",", names=True, dtype=None, encoding=None)
+    np.testing.assert_allclose(table["front_left_femur_joint_tau_Nm"], qp.tau[:, 1], rtol=1e-9)
+    loaded = np.load(tmp_path / "a.npz")
+    np.testing.assert_array_equal(loaded["tau"], qp.tau)
+
+
+def test_bad_options_fail_before_any_work(robot):
+    with pytest.raises(InputError, match=r"unknown force model 'magic'; valid: paper, qp"):
+        analyze(robot, force_model="magic")
+    with pytest.raises(ParameterError, match=r"mu must be > 0"):
+        analyze(robot, force_model="qp", mu=0.0)
+    with pytest.raises(SolverError, match=r"unknown QP solver 'nosuch'"):
+        ForceOptions(solver="nosuch")
+    with pytest.raises(SolverError, match=r"not installed: pip install"):
+        ForceOptions(solver="gurobi")
+    with pytest.raises(hexdyn.GaitError, match=r"valid"):
+        analyze(robot, gait="gallop")

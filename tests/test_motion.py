@@ -1,0 +1,124 @@
+"""The whole-robot motion: feet where the plan says, fixed in support, smooth at the joins."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from hexdyn import GaitPlan, InputError, ParameterError, UnreachableTarget, plan_motion
+from hexdyn.gait import GaitError
+
+GAITS = ["tripod", "tetrapod", "ripple", "wave"]
+
+
+@pytest.fixture(scope="module")
+def tripod(robot):
+    return plan_motion(robot, "tripod", rate_hz=200.0)
+
+
+def pinocchio_feet(robot, q):
+    model, data = robot.model, robot.model.createData()
+    out = np.zeros((len(q), robot.n_legs, 3))
+    for k, qk in enumerate(q):
+        pin.framesForwardKinematics(model, data, qk)
+        for i, leg in enumerate(robot.legs):
+            out[k, i] = data.oMf[leg.foot_frame_id].translation
+    return out
+
+
+@pytest.mark.parametrize("gait", GAITS)
+def test_planned_angles_put_the_feet_where_the_plan_says(robot, gait):
+    motion = plan_motion(robot, gait, rate_hz=50.0)
+    np.testing.assert_allclose(pinocchio_feet(robot, motion.q), motion.foot_targets_world, atol=1e-9)
+
+
+@pytest.mark.parametrize("gait", GAITS)
+def test_support_feet_stay_fixed_in_the_world_and_on_the_ground(robot, gait):
+    motion = plan_motion(robot, gait, rate_hz=50.0)
+    feet = pinocchio_feet(robot, motion.q)
+    for i in range(robot.n_legs):
+        down = motion.contact[:, i]
+        # consecutive support samples of one stance share their foothold
+        same_stance = down[1:] & down[:-1]
+        step = np.linalg.norm(feet[1:, i] - feet[:-1, i], axis=1)[same_stance]
+        assert step.max() < 1e-9
+        np.testing.assert_allclose(feet[down, i, 2], 0.0, atol=1e-9)
+
+
+def test_tripod_first_half_cycle_is_the_papers(robot, tripod):
+    # legs 1, 4, 5 support during [0, 3) s; their feet move from +0.07 to -0.07 m in the leg frame
+    first = tripod.t < 3.0
+    np.testing.assert_array_equal(tripod.contact[first][:, [0, 3, 4]], True)
+    np.testing.assert_array_equal(tripod.contact[first][:, [1, 2, 5]], False)
+    q0 = np.degrees(tripod.q[0, 7:10])
+    np.testing.assert_allclose(q0, [70.065, -20.792, -61.859], atol=5e-4)  # IK of (+0.07, .193, -.14)
+    # the body covers the stroke per half cycle
+    x = tripod.body.position_world[:, 0]
+    assert x[tripod.t == 3.0][0] - x[0] == pytest.approx(0.14, abs=1e-12)
+
+
+@pytest.mark.parametrize("gait", GAITS)
+def test_velocities_and_accelerations_are_derivatives_of_the_plan(robot, gait):
+    motion = plan_motion(robot, gait, rate_hz=2000.0)
+    dt = motion.t[1] - motion.t[0]
+    joints_q = motion.q[:, 7:]
+    joints_v = motion.v[:, 6:]
+    joints_a = motion.a[:, 6:]
+    fd_v = (joints_q[2:] - joints_q[:-2]) / (2 * dt)
+    fd_a = (joints_v[2:] - joints_v[:-2]) / (2 * dt)
+    # central differences are exact to O(dt^2) where the pieces are smooth; skip the samples
+    # next to a trapezoid corner or a lift-off/touchdown, where the acceleration jumps by design
+    acc_x = motion.body.acceleration_world[:, 0]
+    smooth = np.ones(len(motion.t), dtype=bool)
+    switches = np.any(motion.contact[1:] != motion.contact[:-1], axis=1)
+    corners = np.flatnonzero((np.abs(np.diff(acc_x)) > 1e-9) | switches)
+    for c in corners:
+        smooth[max(c - 2, 0) : c + 3] = False
+    inner = smooth[1:-1]
+    np.testing.assert_allclose(fd_v[inner], joints_v[1:-1][inner], atol=2e-5)
+    np.testing.assert_allclose(fd_a[inner], joints_a[1:-1][inner], atol=2e-3)
+    # base velocity of the free flyer
+    fd_base = (motion.q[2:, 0] - motion.q[:-2, 0]) / (2 * dt)
+    np.testing.assert_allclose(fd_base[inner], motion.v[1:-1, 0][inner], atol=1e-6)
+
+
+@pytest.mark.parametrize("gait", GAITS)
+def test_exact_mode_is_continuous_at_every_lift_off_and_touchdown(robot, gait):
+    motion = plan_motion(robot, gait, rate_hz=20.0)
+    assert motion.continuity["q_jump_rad"].max() < 1e-12
+    assert motion.continuity["v_jump_rad_s"].max() < 1e-12
+
+
+def test_paper_mode_reports_its_jumps(robot):
+    motion = plan_motion(robot, "tripod", rate_hz=20.0, plan=GaitPlan(support_mode="paper"))
+    # the degree-6 fit's ends miss the swing's boundary conditions: measured, not hidden
+    assert motion.continuity["q_jump_rad"].max() > 1e-5
+    assert motion.continuity["v_jump_rad_s"].max() > 1e-3
+    assert np.all(motion.support_fit_residual_rad > 0)
+    assert np.all(np.isfinite(motion.q))
+
+
+def test_constant_and_smooth_bodies(robot):
+    for profile in ("constant", "smooth"):
+        plan = GaitPlan(body_profile=profile, peak_speed_mps=None)
+        motion = plan_motion(robot, "wave", rate_hz=20.0, plan=plan)
+        assert np.all(np.isfinite(motion.v))
+        assert motion.continuity["v_jump_rad_s"].max() < 1e-9
+
+
+def test_bad_input(robot):
+    with pytest.raises(GaitError, match=r"unknown gait 'gallop'.*tripod"):
+        plan_motion(robot, "gallop")
+    with pytest.raises(ParameterError, match=r"rate"):
+        plan_motion(robot, "tripod", rate_hz=0.0)
+    with pytest.raises(ParameterError, match=r"cycles must be a whole number >= 1"):
+        plan_motion(robot, "tripod", cycles=0)
+    with pytest.raises(ParameterError, match=r"stroke_m must be a finite number > 0"):
+        GaitPlan(stroke_m=-0.1)
+    with pytest.raises(UnreachableTarget, match=r"leg 1 \(front_left\).* at t = "):
+        plan_motion(robot, "tripod", plan=GaitPlan(body_height_m=0.30))
+    with pytest.raises(InputError, match=r"floating-base"):
+        from hexdyn import load_robot
+
+        plan_motion(load_robot(floating_base=False), "tripod")
