@@ -118,7 +118,7 @@ def test_swing_torques_are_the_free_legs_dynamics(robot, qp):
     for k in range(0, len(qp.t), 11):
         model.gravity = pin.Motion(np.array([0.0, 0.0, -G]) - qp.a[k, :3], np.zeros(3))
         tau_fixed = pin.rnea(model, data, qp.q[k, 7:], qp.v[k, 6:], qp.a[k, 6:])
-        for i, leg in enumerate(robot.legs):
+        for i in range(robot.n_legs):
             if qp.contact[k, i]:
                 continue
             cols = [3 * i, 3 * i + 1, 3 * i + 2]

@@ -30,7 +30,8 @@ def pinocchio_feet(robot, q):
 @pytest.mark.parametrize("gait", GAITS)
 def test_planned_angles_put_the_feet_where_the_plan_says(robot, gait):
     motion = plan_motion(robot, gait, rate_hz=50.0)
-    np.testing.assert_allclose(pinocchio_feet(robot, motion.q), motion.foot_targets_world, atol=1e-9)
+    feet = pinocchio_feet(robot, motion.q)
+    np.testing.assert_allclose(feet, motion.foot_targets_world, atol=1e-9)
 
 
 @pytest.mark.parametrize("gait", GAITS)
@@ -52,7 +53,8 @@ def test_tripod_first_half_cycle_is_the_papers(robot, tripod):
     np.testing.assert_array_equal(tripod.contact[first][:, [0, 3, 4]], True)
     np.testing.assert_array_equal(tripod.contact[first][:, [1, 2, 5]], False)
     q0 = np.degrees(tripod.q[0, 7:10])
-    np.testing.assert_allclose(q0, [70.065, -20.792, -61.859], atol=5e-4)  # IK of (+0.07, .193, -.14)
+    # IK of (+0.07, 0.193, -0.14) m
+    np.testing.assert_allclose(q0, [70.065, -20.792, -61.859], atol=5e-4)
     # the body covers the stroke per half cycle
     x = tripod.body.position_world[:, 0]
     assert x[tripod.t == 3.0][0] - x[0] == pytest.approx(0.14, abs=1e-12)
