@@ -21,6 +21,7 @@ from hexdyn.errors import InputError, ParameterError
 from hexdyn.gait import GaitPattern, gait_by_name
 from hexdyn.kinematics import DHLeg, leg_kinematics
 from hexdyn.model.robot import Robot
+from hexdyn.stance import nominal_feet_body
 from hexdyn.trajectory import (
     BodyMotion,
     BodyTrajectory,
@@ -44,8 +45,8 @@ class GaitPlan:
         body_profile: ``"trapezoidal"`` (the paper's), ``"smooth"`` or ``"constant"``.
         peak_speed_mps: the trapezoid's peak speed, m/s (0.056 m/s; None: the profile's default
             ramp).
-        foot_reach_m: lateral distance of the nominal foot from the hip, leg frame, m (0.193 m;
-            None: from the robot's neutral pose, for legs that are not the paper's).
+        foot_reach_m: lateral distance of the nominal foot from the hip, m (0.193 m; None: the
+            feet of the robot's neutral pose, lowered to the ground; see :mod:`hexdyn.stance`).
         foot_x_m: forward offset of the middle of the stroke from the hip, leg frame, m (0).
         swing: the swing's shape (step height, outward offset, middle velocity).
         support_mode: ``"exact"`` (IK at every sample) or ``"paper"`` (least-squares fit).
@@ -110,21 +111,6 @@ class Motion:
     plan: GaitPlan
     continuity: dict[str, np.ndarray]
     support_fit_residual_rad: np.ndarray
-
-
-def _nominal_foot_leg(kin: DHLeg, plan: GaitPlan) -> np.ndarray:
-    """The middle of the stroke in the leg frame, on the ground, m (3,)."""
-    side = -1.0 if kin.leg.side == "right" else 1.0
-    reach = plan.foot_reach_m
-    if reach is None:
-        raise InputError(
-            f"leg {kin.leg.number} ({kin.leg.name}): give GaitPlan.foot_reach_m for this robot"
-        )
-    foot_body = np.array(
-        [kin.hip_position_body[0] + plan.foot_x_m, kin.hip_position_body[1] + side * reach, 0.0]
-    )
-    foot_body[2] = -plan.body_height_m  # on the ground
-    return kin.body_to_leg(foot_body)
 
 
 def resolve_gait(gait: str | GaitPattern, n_legs: int) -> GaitPattern:
@@ -202,11 +188,12 @@ def plan_motion(
     support_time = pattern.support_duration_s(period)
     swing_time = pattern.swing_duration_s(period)
     stroke = np.array([plan.stroke_m / 2.0, 0.0, 0.0])
+    nominal_body = nominal_feet_body(robot, plan)
 
     for i, kin in enumerate(kins):
         leg = kin.leg
-        nominal = _nominal_foot_leg(kin, plan)
-        touch_leg = nominal + stroke @ kin.hip_rotation_body  # half a stroke ahead, leg frame
+        # half a stroke ahead of the nominal foot, leg frame
+        touch_leg = kin.body_to_leg(nominal_body[i] + stroke)
 
         def foothold_world(
             touchdown_s: float, kin: DHLeg = kin, touch_leg: np.ndarray = touch_leg
