@@ -62,6 +62,127 @@ def _cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _progress(message: str) -> None:
+    print(f"  {message}", file=sys.stderr, flush=True)
+
+
+def _summary_table(analysis: object) -> str:
+    from hexdyn.result import GaitAnalysis
+
+    if not isinstance(analysis, GaitAnalysis):  # pragma: no cover - internal use only
+        raise TypeError(type(analysis).__name__)
+    lines = [
+        f"{'joint':<26} {'peak |tau|':>10} {'support min':>12} {'support max':>12} "
+        f"{'swing min':>10} {'swing max':>10}   (N m)"
+    ]
+
+    def cell(value: object, width: int) -> str:
+        return f"{value:{width}.3f}" if isinstance(value, float) else f"{'-':>{width}}"
+
+    for row in analysis.torque_stats():
+        lines.append(
+            f"{row['joint']:<26} {row['peak_abs']:10.3f} {cell(row['support_min'], 12)} "
+            f"{cell(row['support_max'], 12)} {cell(row['swing_min'], 10)} "
+            f"{cell(row['swing_max'], 10)}"
+        )
+    lines.append("")
+    lines.append(f"{'leg':<26} {'peak |f| (N)':>12} {'peak f_z (N)':>12}")
+    for leg in analysis.summary()["legs"]:
+        lines.append(
+            f"{str(leg['leg']) + ' ' + leg['name']:<26} {leg['peak_force_N']:12.2f} "
+            f"{leg['peak_normal_force_N']:12.2f}"
+        )
+    return "\n".join(lines)
+
+
+def _cmd_analyze(args: argparse.Namespace) -> int:
+    from hexdyn.analysis import ForceOptions, analyze
+    from hexdyn.model import load_robot
+    from hexdyn.motion import GaitPlan, resolve_gait
+    from hexdyn.report import write_csv, write_json, write_npz
+
+    options = ForceOptions(
+        model=args.force_model, mu=args.mu, n_facets=args.facets, solver=args.solver
+    )
+    plan = GaitPlan(support_mode=args.support_mode, body_profile=args.body_profile)
+    robot = load_robot(args.urdf)
+    resolve_gait(args.gait, robot.n_legs)  # a bad gait name fails before any output
+    print(
+        f"hexdyn analyze: {robot.model.name} ({robot.n_legs} legs, {robot.total_mass_kg:.3f} kg), "
+        f"{args.gait} gait, {args.force_model} forces, {args.rate:g} Hz, {args.cycles} cycle(s)",
+        file=sys.stderr,
+    )
+    result = analyze(
+        robot,
+        args.gait,
+        rate_hz=args.rate,
+        cycles=args.cycles,
+        plan=plan,
+        forces=options,
+        progress=None if args.quiet else _progress,
+    )
+    out = Path(args.out)
+    written = [
+        write_csv(result, out / "timeseries.csv"),
+        write_json(result, out / "summary.json"),
+        write_npz(result, out / "analysis.npz"),
+    ]
+    if not args.no_figures:
+        from hexdyn.report.figures import write_figures
+
+        written += write_figures(result, out)
+    print(_summary_table(result))
+    summary = result.summary()
+    print(
+        f"\nmin stability margin {summary['min_stability_margin_m']:.4f} m; force status "
+        f"{summary['force_status_counts']}; max wrench residual "
+        f"{summary['max_wrench_residual']:.2e}"
+    )
+    print("wrote " + ", ".join(str(p) for p in written), file=sys.stderr)
+    return 0
+
+
+def _cmd_paper(args: argparse.Namespace) -> int:
+    import json
+
+    from hexdyn.report.paper import comparison_rows, format_rows, paper_analysis
+
+    rows = comparison_rows(paper_analysis())
+    print(format_rows(rows))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "paper.json"
+    path.write_text(json.dumps(rows, indent=2) + "\n", encoding="utf-8")
+    print(f"wrote {path}; differences are explained in docs/paper-reproduction.md", file=sys.stderr)
+    return 0
+
+
+def _cmd_tables(args: argparse.Namespace) -> int:
+    import csv
+
+    from hexdyn.model import load_robot
+    from hexdyn.trajectory import coefficient_tables
+
+    robot = load_robot(args.urdf)
+    tables = coefficient_tables(robot, leg_number=args.leg)
+    print(tables.to_text())
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = tables.rows()
+    with (out / "tables.csv").open("w", newline="", encoding="utf-8") as handle:
+        csv.writer(handle).writerows(rows)
+    header, body = rows[0], rows[1:]
+    markdown = ["| " + " | ".join(map(str, header)) + " |", "|" + "---|" * len(header)]
+    for row in body:
+        cells = [f"{x:.4f}" if isinstance(x, float) else str(x) for x in row]
+        markdown.append("| " + " | ".join(cells) + " |")
+    (out / "tables.md").write_text(
+        "```\n" + tables.to_text() + "\n```\n\n" + "\n".join(markdown) + "\n", encoding="utf-8"
+    )
+    print(f"wrote {out / 'tables.csv'} and {out / 'tables.md'}", file=sys.stderr)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``hexdyn`` command."""
     parser = argparse.ArgumentParser(
@@ -91,6 +212,46 @@ def build_parser() -> argparse.ArgumentParser:
         "--xacro", type=Path, default=None, help="xacro source (default: the hexapod)"
     )
     urdf.set_defaults(func=_cmd_urdf)
+
+    analyze = sub.add_parser(
+        "analyze", help="joint torques and foot forces over a gait (CSV, JSON, NPZ, figures)"
+    )
+    _add_robot_options(analyze)
+    analyze.add_argument("--gait", default="tripod", help="gait name (default: tripod)")
+    analyze.add_argument(
+        "--force-model",
+        default="qp",
+        choices=("paper", "qp", "whole-body"),
+        help="foot-force distribution (default: qp)",
+    )
+    analyze.add_argument("--mu", type=float, default=0.5, help="friction coefficient (0.5)")
+    analyze.add_argument("--facets", type=int, default=4, help="friction-cone facets (4)")
+    analyze.add_argument("--solver", default=None, help="QP solver (default: measured best)")
+    analyze.add_argument("--rate", type=float, default=100.0, help="sampling rate, Hz (100)")
+    analyze.add_argument("--cycles", type=int, default=1, help="gait cycles (1)")
+    analyze.add_argument(
+        "--support-mode", default="exact", choices=("exact", "paper"),
+        help="support trajectories: exact IK or the paper's least-squares fit",
+    )
+    analyze.add_argument(
+        "--body-profile", default="trapezoidal", choices=("trapezoidal", "smooth", "constant"),
+        help="body velocity profile (default: the paper's trapezoid)",
+    )
+    analyze.add_argument("--out", default="hexdyn-out", help="output folder (hexdyn-out)")
+    analyze.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    analyze.add_argument("--quiet", action="store_true", help="no progress messages")
+    analyze.set_defaults(func=_cmd_analyze)
+
+    paper = sub.add_parser("paper", help="the paper's section 5 numbers beside hexdyn's")
+    _add_robot_options(paper)
+    paper.add_argument("--out", default="hexdyn-out", help="output folder (hexdyn-out)")
+    paper.set_defaults(func=_cmd_paper)
+
+    tables = sub.add_parser("tables", help="swing and support coefficient tables (Tables 3-4)")
+    _add_robot_options(tables)
+    tables.add_argument("--leg", type=int, default=1, help="leg number (1)")
+    tables.add_argument("--out", default="hexdyn-out", help="output folder (hexdyn-out)")
+    tables.set_defaults(func=_cmd_tables)
 
     for register in _EXTRA_COMMANDS:
         register(sub, _add_robot_options)

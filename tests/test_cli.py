@@ -1,0 +1,104 @@
+"""The command line: every command runs, writes what it says, and fails in one line."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hexdyn.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_analyze_writes_series_summary_and_figures(tmp_path, capsys):
+    assert main(["analyze", "--out", str(tmp_path), "--rate", "50", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "middle_left_femur_joint" in out and "peak |f|" in out
+    for name in ("timeseries.csv", "summary.json", "analysis.npz", "fig5_foot_forces.png",
+                 "fig6_swing_terms_left.png", "fig7_swing_terms_right.png",
+                 "fig8_support_torques.png"):
+        assert (tmp_path / name).stat().st_size > 0, name
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["n_samples"] == 300 and summary["force_model"] == "qp"
+    assert (tmp_path / "fig5_foot_forces.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_paper_prints_and_writes_every_number(tmp_path, capsys):
+    assert main(["paper", "--out", str(tmp_path)]) == 0
+    rows = json.loads((tmp_path / "paper.json").read_text())
+    assert {"quantity", "unit", "paper", "hexdyn"} <= set(rows[0])
+    quantities = [row["quantity"] for row in rows]
+    assert any("middle legs" in q and "force" in q for q in quantities)
+    assert any("joint-1" in q for q in quantities)
+    force = next(r for r in rows if r["quantity"] == "peak foot force, middle legs")
+    assert force["hexdyn"] == pytest.approx(19.7, rel=0.01)
+    assert "19.700" in capsys.readouterr().out
+
+
+def test_tables_writes_csv_and_markdown(tmp_path, capsys):
+    assert main(["tables", "--out", str(tmp_path)]) == 0
+    text = capsys.readouterr().out
+    assert "Table 3" in text and "Table 4" in text
+    table = np.genfromtxt(tmp_path / "tables.csv", delimiter=",", names=True, dtype=None,
+                          encoding=None)
+    swing = table[table["table"] == "swing"]
+    assert len(swing) == 18  # 3 joints x 6 coefficients
+    assert (tmp_path / "tables.md").read_text().count("|") > 50
+
+
+def test_urdf_renders_a_variant(tmp_path):
+    target = tmp_path / "long.urdf"
+    assert main(["urdf", "--set", "tibia_length=0.12", "-o", str(target)]) == 0
+    assert 'length="0.12"' in target.read_text()
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["analyze", "--mu", "-1"], r"mu must be > 0"),
+        (["analyze", "--gait", "gallop"], r"unknown gait 'gallop'"),
+        (["analyze", "--solver", "nosuch"], r"unknown QP solver 'nosuch'"),
+        (["analyze", "--rate", "0"], r"rate"),
+        (["info", "--urdf", "missing.urdf"], r"does not exist"),
+        (["urdf", "--set", "tibia_length=-1"], r"'tibia_length' = -1 must be > 0"),
+        (["urdf", "--set", "nonsense"], r"expected NAME=VALUE"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(argv, message, capsys, tmp_path):
+    code = main([*argv, *(["--out", str(tmp_path)] if argv[0] == "analyze" else [])])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert re.search(message, err), err
+    assert "Traceback" not in err
+    assert err.strip().splitlines()[-1].startswith(f"hexdyn {argv[0]}: error:")
+
+
+def test_the_installed_command_runs(tmp_path):
+    result = subprocess.run(
+        [sys.executable, "-m", "hexdyn.cli", "info"], capture_output=True, text=True, check=False
+    )
+    assert result.returncode == 0, result.stderr
+    assert "6 legs" in result.stdout
+
+
+def test_readme_python_example_runs_and_prints_the_papers_angles(capsys):
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)```", readme, flags=re.S)
+    assert blocks, "the README has a Python example"
+    for block in blocks:
+        exec(compile(block, "README.md", "exec"), {})
+    assert "109.93" in capsys.readouterr().out
+
+
+def test_readme_starts_with_the_two_setup_commands():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    commands = re.findall(r"```bash\n(.*?)```", readme, flags=re.S)
+    assert "pip install -e" in commands[0] and "hexdyn analyze" in commands[0]
+    assert commands[1].strip() == "bash .ci/run"
+    assert "python -m pytest" in (ROOT / ".ci" / "run").read_text()
