@@ -102,3 +102,13 @@ def test_readme_starts_with_the_two_setup_commands():
     assert "pip install -e" in commands[0] and "hexdyn analyze" in commands[0]
     assert commands[1].strip() == "bash .ci/run"
     assert "python -m pytest" in (ROOT / ".ci" / "run").read_text()
+
+
+def test_replay_writes_one_self_contained_html(tmp_path, capsys):
+    target = tmp_path / "cycle.html"
+    assert main(["replay", "--html", str(target), "--rate", "50"]) == 0
+    size = target.stat().st_size
+    assert 0 < size < 10e6
+    text = target.read_text(encoding="utf-8")
+    assert not re.search(r"<script[^>]+src=[\"']https?://", text)
+    assert "wrote" in capsys.readouterr().out

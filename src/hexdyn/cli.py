@@ -183,6 +183,18 @@ def _cmd_tables(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from hexdyn.analysis import ForceOptions, analyze
+    from hexdyn.model import load_robot
+    from hexdyn.viz import run_replay_cli
+
+    robot = load_robot(args.urdf)
+    options = ForceOptions(model=args.force_model, mu=args.mu)
+    result = analyze(robot, args.gait, rate_hz=args.rate, forces=options)
+    run_replay_cli(result, None if args.html is None else str(args.html), args.duration)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``hexdyn`` command."""
     parser = argparse.ArgumentParser(
@@ -252,6 +264,25 @@ def build_parser() -> argparse.ArgumentParser:
     tables.add_argument("--leg", type=int, default=1, help="leg number (1)")
     tables.add_argument("--out", default="hexdyn-out", help="output folder (hexdyn-out)")
     tables.set_defaults(func=_cmd_tables)
+
+    replay = sub.add_parser(
+        "replay", help="Meshcat replay of the analyzed cycle: live on 127.0.0.1 or one HTML file"
+    )
+    _add_robot_options(replay)
+    replay.add_argument("--gait", default="tripod", help="gait name (default: tripod)")
+    replay.add_argument(
+        "--force-model", default="qp", choices=("paper", "qp", "whole-body"),
+        help="foot-force distribution (default: qp)",
+    )
+    replay.add_argument("--mu", type=float, default=0.5, help="friction coefficient (0.5)")
+    replay.add_argument("--rate", type=float, default=100.0, help="sampling rate, Hz (100)")
+    replay.add_argument(
+        "--html", type=Path, default=None, help="write a self-contained HTML file instead"
+    )
+    replay.add_argument(
+        "--duration", type=float, default=None, help="live mode: serve for S seconds, then stop"
+    )
+    replay.set_defaults(func=_cmd_replay)
 
     for register in _EXTRA_COMMANDS:
         register(sub, _add_robot_options)

@@ -1,0 +1,408 @@
+"""What the replay draws, frame by frame: pure NumPy and Pinocchio, no viewer involved.
+
+:func:`compute_frames` samples an analysis at a fixed frame rate and computes, for every frame,
+the world placement of each visual geometry of the robot, the foot positions, the foot forces,
+the contact state, the centre of mass and the support polygon. The Meshcat scene
+(:mod:`hexdyn.viz.scene`) only turns these arrays into animation tracks, so everything here can
+be tested without a browser or Meshcat.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from hexdyn.errors import InputError, ViewerError
+
+#: Mesh file formats Meshcat's viewer can load (others are skipped with a warning).
+MESH_FORMATS = (".obj", ".dae", ".stl")
+
+
+@dataclass(frozen=True)
+class VisualShape:
+    """One visual geometry of the robot, as read from the URDF by Pinocchio.
+
+    Attributes:
+        name: the geometry's name in Pinocchio's visual GeometryModel (e.g. ``"trunk_0"``).
+        kind: ``"box"``, ``"cylinder"``, ``"sphere"``, ``"capsule"``, ``"cone"``,
+            ``"ellipsoid"`` or ``"mesh"``.
+        size_m: the shape's dimensions, m: box (x, y, z) side lengths; cylinder, capsule and
+            cone (radius, length) along the shape's z axis; sphere (radius,); ellipsoid radii
+            (3,); mesh: empty.
+        rgba: colour and opacity from the URDF material, each in [0, 1], (4,).
+        mesh_path: the mesh file (``kind == "mesh"`` only).
+        mesh_scale: the URDF's mesh scale, (3,).
+    """
+
+    name: str
+    kind: str
+    size_m: tuple[float, ...]
+    rgba: tuple[float, float, float, float]
+    mesh_path: Path | None = None
+    mesh_scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+
+@dataclass(frozen=True)
+class ReplayFrames:
+    """An analysis resampled for display at a fixed frame rate.
+
+    ``F`` frames, ``G`` visual geometries, ``L`` legs.
+
+    Attributes:
+        fps: frames per second of the replay.
+        t_s: time of each frame from the start of the analysis, s, (F,).
+        sample_index: index into the analysis arrays of the sample shown at each frame (the
+            nearest sample in time), (F,).
+        shapes: the robot's visual geometries, in Pinocchio's order (G of them).
+        geometry_world: world placement of each geometry at each frame, homogeneous
+            matrices, (F, G, 4, 4).
+        foot_world: foot positions (origin of each leg's foot frame), m, world frame, (F, L, 3).
+        contact: True where a foot is in support, (F, L).
+        force_world: force of the ground on each foot, N, world frame, (F, L, 3).
+        com_world: the whole robot's centre of mass, m, world frame, (F, 3).
+        ground_z_m: height of the ground plane, m: the median height of the supporting feet
+            (0 when no foot is ever in support).
+        support_polygon: for each frame the legs (indices into ``robot.legs``) at the corners of
+            the support polygon, counter-clockwise seen from above, padded with -1, (F, L).
+            The convex hull of the supporting feet in the horizontal plane; fewer than three
+            corners when fewer than three feet (or only collinear feet) support the robot.
+        leg_labels: ``"<number> <name>"`` of each leg, (L,).
+        mu: the friction coefficient, or None when the analysis has none.
+        footprint_m: largest distance between two feet in the first frame, m: the size the
+            markers (arrows, cones, discs) are scaled to.
+        skipped: names of visual geometries that cannot be drawn, with the reason.
+    """
+
+    fps: float
+    t_s: np.ndarray
+    sample_index: np.ndarray
+    shapes: tuple[VisualShape, ...]
+    geometry_world: np.ndarray = field(repr=False)
+    foot_world: np.ndarray = field(repr=False)
+    contact: np.ndarray = field(repr=False)
+    force_world: np.ndarray = field(repr=False)
+    com_world: np.ndarray = field(repr=False)
+    ground_z_m: float = 0.0
+    support_polygon: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), int), repr=False)
+    leg_labels: tuple[str, ...] = ()
+    mu: float | None = None
+    footprint_m: float = 0.5
+    skipped: tuple[str, ...] = ()
+
+    @property
+    def n_frames(self) -> int:
+        """Number of frames F."""
+        return int(self.t_s.shape[0])
+
+    @property
+    def n_legs(self) -> int:
+        """Number of legs L."""
+        return int(self.contact.shape[1])
+
+    @property
+    def duration_s(self) -> float:
+        """Time from the first to the last frame, s."""
+        return float(self.t_s[-1] - self.t_s[0]) if self.n_frames else 0.0
+
+    @property
+    def max_force_N(self) -> float:
+        """Largest foot-force magnitude over all frames and supporting feet, N."""
+        magnitude = np.linalg.norm(self.force_world, axis=-1) * self.contact
+        return float(magnitude.max()) if magnitude.size else 0.0
+
+
+# --------------------------------------------------------------------------- input checks
+def _array(analysis: Any, name: str, dtype: type) -> np.ndarray:
+    if not hasattr(analysis, name):
+        raise InputError(
+            f"the analysis has no attribute {name!r}; replay needs robot, t, q, contact, "
+            "foot_forces and mu (see hexdyn.viz)"
+        )
+    try:
+        arr: np.ndarray = np.asarray(getattr(analysis, name), dtype=dtype)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"analysis.{name} cannot be read as an array of {dtype.__name__}") from exc
+    if dtype is float and not np.all(np.isfinite(arr)):
+        raise InputError(f"analysis.{name} contains NaN or inf")
+    return arr
+
+
+def checked_inputs(analysis: Any) -> dict[str, Any]:
+    """Read and check the arrays of a duck-typed analysis (see :mod:`hexdyn.viz`).
+
+    Returns:
+        ``robot``, ``t``, ``q``, ``contact``, ``foot_forces`` and ``mu``, as arrays of checked
+        shapes.
+
+    Raises:
+        InputError: an attribute is missing, has the wrong shape or holds NaN/inf.
+    """
+    robot = getattr(analysis, "robot", None)
+    if robot is None or not hasattr(robot, "model") or not hasattr(robot, "legs"):
+        raise InputError("analysis.robot must be a hexdyn Robot (with .model and .legs)")
+    model = robot.model
+    n_legs = len(robot.legs)
+    t = _array(analysis, "t", float)
+    if t.ndim != 1 or t.shape[0] < 1:
+        raise InputError(f"analysis.t must have shape (N,) with N >= 1, got {t.shape}")
+    n = t.shape[0]
+    if n > 1 and np.any(np.diff(t) <= 0.0):
+        raise InputError("analysis.t must increase strictly")
+    q = _array(analysis, "q", float)
+    if q.shape != (n, model.nq):
+        raise InputError(f"analysis.q must have shape (N, nq) = ({n}, {model.nq}), got {q.shape}")
+    contact = _array(analysis, "contact", bool)
+    if contact.shape != (n, n_legs):
+        raise InputError(
+            f"analysis.contact must have shape (N, n_legs) = ({n}, {n_legs}), got {contact.shape}"
+        )
+    forces = _array(analysis, "foot_forces", float)
+    if forces.shape != (n, n_legs, 3):
+        raise InputError(
+            f"analysis.foot_forces must have shape (N, n_legs, 3) = ({n}, {n_legs}, 3), "
+            f"got {forces.shape}"
+        )
+    mu = getattr(analysis, "mu", None)
+    if mu is not None:
+        try:
+            mu = float(mu)
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"analysis.mu must be a number or None, got {mu!r}") from exc
+        if not math.isfinite(mu) or mu <= 0.0:
+            raise InputError(f"analysis.mu must be > 0 (or None for no cones), got {mu}")
+    return {"robot": robot, "t": t, "q": q, "contact": contact, "foot_forces": forces, "mu": mu}
+
+
+# --------------------------------------------------------------------------- geometry
+def _default_package_dirs(urdf_path: Path) -> list[str]:
+    """The URDF's folder and its ancestors, where ``package://`` mesh paths usually resolve."""
+    dirs = [urdf_path.parent, *list(urdf_path.parents)[1:5]]
+    return [str(d) for d in dirs]
+
+
+def _shape_of(geometry_object: Any) -> tuple[str, tuple[float, ...]] | None:
+    """(kind, size) of a Pinocchio geometry's primitive shape, or None if it is not one."""
+    geom = geometry_object.geometry
+    cls = type(geom).__name__
+    if cls == "Box":
+        return "box", tuple(float(x) for x in 2.0 * np.asarray(geom.halfSide))
+    if cls == "Sphere":
+        return "sphere", (float(geom.radius),)
+    if cls in ("Cylinder", "Capsule", "Cone"):
+        return cls.lower(), (float(geom.radius), 2.0 * float(geom.halfLength))
+    if cls == "Ellipsoid":
+        return "ellipsoid", tuple(float(x) for x in np.asarray(geom.radii))
+    return None
+
+
+def visual_shapes(
+    robot: Any, package_dirs: Sequence[str | Path] | None = None
+) -> tuple[pin.GeometryModel, tuple[VisualShape, ...], tuple[str, ...]]:
+    """Read the robot's URDF visuals with Pinocchio.
+
+    Args:
+        robot: a hexdyn Robot (``.model``, ``.urdf_path``).
+        package_dirs: folders where ``package://`` mesh paths are resolved; by default the
+            URDF's folder and four of its ancestors.
+
+    Returns:
+        The visual GeometryModel, one :class:`VisualShape` per geometry object that can be
+        drawn (same order as in the model, skipped ones left out) and the skipped ones'
+        descriptions. A mesh whose format Meshcat cannot load is skipped with a warning.
+
+    Raises:
+        ViewerError: Pinocchio cannot read the URDF's visuals (a mesh file not found, ...).
+    """
+    urdf = Path(robot.urdf_path)
+    if package_dirs is None:
+        dirs = _default_package_dirs(urdf)
+    else:
+        dirs = [str(d) for d in package_dirs]
+    try:
+        geom_model = pin.buildGeomFromUrdf(robot.model, str(urdf), pin.VISUAL, package_dirs=dirs)
+    except Exception as exc:
+        detail = " ".join(str(exc).split())
+        raise ViewerError(
+            f"Pinocchio cannot read the visual geometry of {urdf} ({detail}); check the mesh "
+            "files, or pass package_dirs= the folders that hold the URDF's package:// meshes"
+        ) from exc
+    shapes = []
+    skipped = []
+    for obj in geom_model.geometryObjects:
+        rgba = tuple(float(c) for c in np.clip(np.asarray(obj.meshColor, dtype=float), 0, 1))
+        scale = tuple(float(s) for s in np.asarray(obj.meshScale, dtype=float))
+        primitive = _shape_of(obj)
+        if primitive is not None:
+            kind, size = primitive
+            shapes.append(VisualShape(obj.name, kind, size, rgba, None, scale))  # type: ignore[arg-type]
+            continue
+        mesh_path = Path(obj.meshPath) if obj.meshPath else None
+        if mesh_path is not None and mesh_path.suffix.lower() in MESH_FORMATS:
+            if mesh_path.is_file():
+                shapes.append(VisualShape(obj.name, "mesh", (), rgba, mesh_path, scale))  # type: ignore[arg-type]
+                continue
+            reason = f"mesh file {mesh_path} not found"
+        elif mesh_path is not None:
+            reason = (
+                f"mesh format {mesh_path.suffix or '(none)'} of {mesh_path} is not one Meshcat "
+                f"loads ({', '.join(MESH_FORMATS)})"
+            )
+        else:
+            reason = f"geometry type {type(obj.geometry).__name__} is not supported"
+        skipped.append(f"{obj.name}: {reason}")
+        warnings.warn(f"replay skips visual {obj.name!r}: {reason}", UserWarning, stacklevel=3)
+    return geom_model, tuple(shapes), tuple(skipped)
+
+
+# --------------------------------------------------------------------------- support polygon
+def convex_hull_xy(points_xy: np.ndarray) -> list[int]:
+    """Indices of the convex hull's corners of 2-D points, counter-clockwise (monotone chain).
+
+    Collinear points on an edge are left out; two distinct points give a two-corner "hull",
+    one point (or several coincident ones) a single corner.
+
+    Args:
+        points_xy: (n, 2) points.
+    """
+    pts = np.asarray(points_xy, dtype=float)
+    order = sorted(range(len(pts)), key=lambda i: (pts[i, 0], pts[i, 1]))
+    if len(order) <= 1:
+        return order
+
+    def cross(o: int, a: int, b: int) -> float:
+        return float(
+            (pts[a, 0] - pts[o, 0]) * (pts[b, 1] - pts[o, 1])
+            - (pts[a, 1] - pts[o, 1]) * (pts[b, 0] - pts[o, 0])
+        )
+
+    eps = 1e-12
+    lower: list[int] = []
+    for i in order:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], i) <= eps:
+            lower.pop()
+        lower.append(i)
+    upper: list[int] = []
+    for i in reversed(order):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], i) <= eps:
+            upper.pop()
+        upper.append(i)
+    hull = lower[:-1] + upper[:-1]
+    if not hull:  # all points coincide
+        return [order[0]]
+    if len(hull) == 2 and np.allclose(pts[hull[0]], pts[hull[1]]):
+        return [hull[0]]
+    return hull
+
+
+# --------------------------------------------------------------------------- main entry
+def frame_indices(t: np.ndarray, fps: float) -> tuple[np.ndarray, np.ndarray]:
+    """Frame times at ``fps`` over the span of ``t`` and the nearest sample of each.
+
+    Returns:
+        ``(t_frames_s, sample_index)``: frame times from the first sample, s, (F,), and the
+        index of the sample nearest each frame, (F,).
+    """
+    span = float(t[-1] - t[0])
+    n_frames = math.floor(span * fps + 1e-9) + 1
+    t_frames = np.arange(n_frames) / fps
+    if t_frames[-1] < span - 1e-9:  # end exactly on the last sample
+        t_frames = np.append(t_frames, span)
+    index = np.searchsorted(t - t[0], t_frames)
+    index = np.clip(index, 0, len(t) - 1)
+    previous = np.clip(index - 1, 0, len(t) - 1)
+    closer = np.abs(t[previous] - t[0] - t_frames) <= np.abs(t[index] - t[0] - t_frames)
+    index = np.where(closer, previous, index)
+    return t_frames, index
+
+
+def compute_frames(
+    analysis: Any,
+    *,
+    fps: float = 30.0,
+    package_dirs: Sequence[str | Path] | None = None,
+) -> ReplayFrames:
+    """Resample an analysis at ``fps`` and compute what the replay draws at each frame.
+
+    Args:
+        analysis: an object with ``robot``, ``t``, ``q``, ``contact``, ``foot_forces`` and
+            ``mu`` (see :mod:`hexdyn.viz`).
+        fps: frames per second; each frame shows the analysis sample nearest in time.
+        package_dirs: folders where the URDF's ``package://`` meshes are found.
+
+    Returns:
+        The :class:`ReplayFrames`.
+
+    Raises:
+        InputError: the analysis arrays have wrong shapes, NaN/inf, or ``fps <= 0``.
+        ViewerError: the URDF's visuals cannot be read.
+    """
+    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
+        raise InputError(f"fps must be a positive number of frames per second, got {fps!r}")
+    data_in = checked_inputs(analysis)
+    robot = data_in["robot"]
+    model: pin.Model = robot.model
+    t_frames, index = frame_indices(data_in["t"], float(fps))
+    geom_model, shapes, skipped = visual_shapes(robot, package_dirs)
+    geom_ids = [geom_model.getGeometryId(s.name) for s in shapes]
+
+    data = model.createData()
+    geom_data = pin.GeometryData(geom_model)
+    q_all = data_in["q"]
+    foot_ids = [leg.foot_frame_id for leg in robot.legs]
+    n_frames, n_geom, n_legs = len(index), len(shapes), len(robot.legs)
+    geometry_world = np.empty((n_frames, n_geom, 4, 4))
+    foot_world = np.empty((n_frames, n_legs, 3))
+    com_world = np.empty((n_frames, 3))
+    for f, k in enumerate(index):
+        q = q_all[k]
+        pin.framesForwardKinematics(model, data, q)
+        pin.updateGeometryPlacements(model, data, geom_model, geom_data)
+        for g, gid in enumerate(geom_ids):
+            geometry_world[f, g] = geom_data.oMg[gid].homogeneous
+        for leg_i, fid in enumerate(foot_ids):
+            foot_world[f, leg_i] = data.oMf[fid].translation
+        com_world[f] = pin.centerOfMass(model, data, q, False)
+
+    contact = data_in["contact"][index]
+    force_world = data_in["foot_forces"][index]
+    support_z = foot_world[..., 2][contact]
+    ground_z = float(np.median(support_z)) if support_z.size else 0.0
+
+    polygon = np.full((n_frames, n_legs), -1, dtype=int)
+    for f in range(n_frames):
+        legs_in = np.flatnonzero(contact[f])
+        if legs_in.size == 0:
+            continue
+        hull = convex_hull_xy(foot_world[f, legs_in, :2])
+        polygon[f, : len(hull)] = legs_in[hull]
+
+    first = foot_world[0]
+    spread = np.linalg.norm(first[:, None, :] - first[None, :, :], axis=-1)
+    footprint = float(spread.max()) if spread.size else 0.0
+    if not footprint > 1e-6:
+        footprint = 0.5
+    labels = tuple(f"{leg.number} {leg.name}" for leg in robot.legs)
+    return ReplayFrames(
+        fps=float(fps),
+        t_s=t_frames,
+        sample_index=index,
+        shapes=shapes,
+        geometry_world=geometry_world,
+        foot_world=foot_world,
+        contact=contact,
+        force_world=force_world,
+        com_world=com_world,
+        ground_z_m=ground_z,
+        support_polygon=polygon,
+        leg_labels=labels,
+        mu=data_in["mu"],
+        footprint_m=footprint,
+        skipped=skipped,
+    )

@@ -1,0 +1,318 @@
+"""Replay a gait cycle in Meshcat: live on 127.0.0.1, or as one self-contained HTML file."""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+import time
+import warnings
+import weakref
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, overload
+
+from hexdyn.errors import ViewerError
+from hexdyn.viz.frames import ReplayFrames, compute_frames
+
+
+def _require_meshcat() -> Any:
+    """Import meshcat, or say how to get it."""
+    try:
+        with warnings.catch_warnings():
+            # meshcat 0.3.2 imports pyzmq's deprecated zmq.eventloop.ioloop
+            warnings.filterwarnings(
+                "ignore", message="zmq.eventloop.ioloop is deprecated", category=DeprecationWarning
+            )
+            import meshcat
+            import meshcat.geometry
+    except ImportError as exc:
+        raise ViewerError(f"replay needs meshcat: pip install meshcat ({exc})") from exc
+    return meshcat
+
+
+def _display_available() -> bool:
+    """Whether a browser window can be opened here (a desktop session on Linux/BSD)."""
+    if sys.platform in ("darwin", "win32"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+@dataclass(frozen=True)
+class HtmlExport:
+    """A replay written as one self-contained HTML file.
+
+    Attributes:
+        path: the file written.
+        size_bytes: its size, bytes.
+        n_frames: frames of the animation.
+        fps: frames per second.
+        duration_s: length of the animation, s.
+    """
+
+    path: Path
+    size_bytes: int
+    n_frames: int
+    fps: float
+    duration_s: float
+
+
+class LiveViewer:
+    """A running replay: a Meshcat server on 127.0.0.1 in a child process, and its scene.
+
+    Close it with :meth:`close` (or use it as a context manager); the server also stops
+    when this object is garbage-collected or the Python process exits.
+
+    Attributes:
+        url: the replay page, ``http://127.0.0.1:PORT/hexdyn`` (Meshcat's own page is at
+            ``/static/`` of the same server).
+        zmq_url: the server's ZeroMQ address, for more ``meshcat.Visualizer(zmq_url)`` clients.
+        visualizer: the ``meshcat.Visualizer`` the scene was drawn with.
+        frames: what is replayed.
+    """
+
+    def __init__(
+        self, process: Any, url: str, zmq_url: str, visualizer: Any, frames: ReplayFrames
+    ) -> None:
+        from hexdyn.viz.server import stop_server
+
+        self._process = process
+        self.url = url
+        self.zmq_url = zmq_url
+        self.visualizer = visualizer
+        self.frames = frames
+        self._finalizer = weakref.finalize(self, stop_server, process)
+
+    @property
+    def running(self) -> bool:
+        """Whether the server process is still running."""
+        return self._process.poll() is None
+
+    def static_html(self) -> str:
+        """Meshcat's own static HTML of the live scene (``Visualizer.static_html()``)."""
+        return str(self.visualizer.static_html())
+
+    def wait(self, duration_s: float | None = None) -> None:
+        """Block until ``duration_s`` has passed (forever if None) or the server stops.
+
+        Raises:
+            ViewerError: the server stopped by itself.
+        """
+        deadline = None if duration_s is None else time.monotonic() + float(duration_s)
+        while deadline is None or time.monotonic() < deadline:
+            if not self.running:
+                raise ViewerError(
+                    f"the Meshcat server stopped (exit status {self._process.returncode})"
+                )
+            left = 0.5 if deadline is None else min(0.5, deadline - time.monotonic())
+            time.sleep(max(left, 0.0))
+
+    def close(self) -> None:
+        """Stop the server (idempotent)."""
+        window = getattr(self.visualizer, "window", None)
+        if window is not None and hasattr(window, "close"):
+            window.close()
+        self._finalizer()
+
+    def __enter__(self) -> LiveViewer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _title(frames: ReplayFrames, robot: Any) -> str:
+    name = getattr(getattr(robot, "model", None), "name", "") or "robot"
+    return (
+        f"hexdyn replay: {name}, {frames.duration_s:.2f} s, {frames.n_frames} frames at "
+        f"{frames.fps:g} fps"
+    )
+
+
+def _write_atomic(path: Path, text: str) -> int:
+    """Write ``text`` to ``path`` through a temporary file in the same folder."""
+    data = text.encode("utf-8")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise ViewerError(f"cannot write {path}: {exc}") from exc
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+        os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise ViewerError(f"cannot write {path}: {exc}") from exc
+    return len(data)
+
+
+@overload
+def replay(
+    analysis: Any,
+    *,
+    html: None = None,
+    open_browser: bool = False,
+    loop: bool = True,
+    fps: float = 30.0,
+    force_scale_m_per_N: float | None = None,
+    cone_height_m: float | None = None,
+    port: int | None = None,
+    package_dirs: Sequence[str | Path] | None = None,
+    quiet: bool = False,
+) -> LiveViewer: ...
+
+
+@overload
+def replay(
+    analysis: Any,
+    *,
+    html: str | os.PathLike[str],
+    open_browser: bool = False,
+    loop: bool = True,
+    fps: float = 30.0,
+    force_scale_m_per_N: float | None = None,
+    cone_height_m: float | None = None,
+    port: int | None = None,
+    package_dirs: Sequence[str | Path] | None = None,
+    quiet: bool = False,
+) -> HtmlExport: ...
+
+
+def replay(
+    analysis: Any,
+    *,
+    html: str | os.PathLike[str] | None = None,
+    open_browser: bool = False,
+    loop: bool = True,
+    fps: float = 30.0,
+    force_scale_m_per_N: float | None = None,
+    cone_height_m: float | None = None,
+    port: int | None = None,
+    package_dirs: Sequence[str | Path] | None = None,
+    quiet: bool = False,
+) -> LiveViewer | HtmlExport:
+    """Replay a gait cycle in Meshcat, live on 127.0.0.1 or as a self-contained HTML file.
+
+    The robot, its foot forces, friction cones, support polygon and centre of mass, as an
+    animation with play, pause and time controls.
+
+    Args:
+        analysis: the cycle: ``robot``, ``t``, ``q``, ``contact``, ``foot_forces``, ``mu``
+            (see :mod:`hexdyn.viz` for the shapes and units).
+        html: write the replay to this HTML file (self-contained: no network, no server)
+            instead of serving it live.
+        open_browser: live mode: also open the page in the desktop's web browser.
+        loop: repeat the cycle forever, else play it once.
+        fps: frames per second of the animation; each frame shows the nearest sample.
+        force_scale_m_per_N: length of a force arrow per newton, m/N; by default the
+            largest foot force is drawn a quarter of the robot's footprint long.
+        cone_height_m: height of the friction cones, m; by default 0.12 of the footprint.
+        port: live mode: the web port on 127.0.0.1; by default the first free one from 7000.
+        package_dirs: folders where the URDF's ``package://`` meshes are found; by default
+            the URDF's folder and four of its ancestors.
+        quiet: live mode: do not print the URL.
+
+    Returns:
+        Live mode (``html=None``): a running :class:`LiveViewer` (close it when done).
+        HTML mode: the :class:`HtmlExport` written.
+
+    Raises:
+        ViewerError: meshcat is not installed, no free port, the server does not start, no
+            display to open a browser on, the file cannot be written, a mesh cannot be read.
+        InputError: the analysis arrays have wrong shapes or hold NaN/inf, or ``fps <= 0``.
+    """
+    meshcat = _require_meshcat()
+    from hexdyn.viz.page import RecordingWindow, legend_html, meshcat_viewer_js, render_page
+    from hexdyn.viz.scene import ReplayStyle, draw_scene
+
+    if html is None and open_browser and not _display_available():
+        raise ViewerError(
+            "cannot open a browser: no display (DISPLAY and WAYLAND_DISPLAY are unset); "
+            "open the printed URL yourself, or write a file with html="
+        )
+    frames = compute_frames(analysis, fps=fps, package_dirs=package_dirs)
+    style = ReplayStyle.for_frames(frames, force_scale_m_per_N, cone_height_m)
+    title = _title(frames, analysis.robot)
+    legend = legend_html(frames, style, title)
+
+    if html is not None:
+        path = Path(html)
+        recorder = RecordingWindow()
+        draw_scene(meshcat.Visualizer(window=recorder), frames, style, loop=loop)
+        page = render_page(
+            title, legend, f"<script>\n{meshcat_viewer_js()}\n</script>", recorder.scene_js()
+        )
+        size = _write_atomic(path, page)
+        return HtmlExport(path, size, frames.n_frames, frames.fps, frames.duration_s)
+
+    from hexdyn.viz.server import ZmqWindow, start_server, stop_server
+
+    process, zmq_url, url = start_server(port)
+    try:
+        window = ZmqWindow(zmq_url, url)
+        vis = meshcat.Visualizer(window=window)
+        window.set_page(
+            render_page(
+                title, legend, '<script src="/static/main.min.js"></script>', "viewer.connect();"
+            )
+        )
+        draw_scene(vis, frames, style, loop=loop)
+    except BaseException:
+        stop_server(process)
+        raise
+    viewer = LiveViewer(process, url, zmq_url, vis, frames)
+    if not quiet:
+        print(f"Meshcat replay (127.0.0.1 only): {url}", flush=True)
+    if open_browser:
+        import webbrowser
+
+        try:
+            opened = webbrowser.open(url, new=2)
+        except webbrowser.Error:
+            opened = False
+        if not opened:
+            viewer.close()
+            raise ViewerError(f"no web browser could be started here; open {url} yourself")
+    return viewer
+
+
+def run_replay_cli(analysis: Any, html: str | None, duration_s: float | None) -> None:
+    """What ``hexdyn replay`` does once it has the analysis.
+
+    Live mode (``html=None``): serve the replay on 127.0.0.1, print the URL and block until
+    Ctrl-C, or return after ``duration_s`` seconds. HTML mode: write the file and print its
+    path and size.
+
+    Args:
+        analysis: the gait cycle (see :mod:`hexdyn.viz`).
+        html: the HTML file to write, or None for the live viewer.
+        duration_s: live mode: how long to serve, s; None = until Ctrl-C.
+
+    Raises:
+        ViewerError: see :func:`replay`; the CLI prints the message and exits non-zero.
+        InputError: the analysis is malformed, or ``duration_s`` is negative.
+    """
+    from hexdyn.errors import InputError
+
+    if duration_s is not None and not duration_s >= 0:
+        raise InputError(f"duration_s must be >= 0 seconds, got {duration_s}")
+    if html is not None:
+        export = replay(analysis, html=html)
+        print(
+            f"wrote {export.path} ({export.size_bytes / 1e6:.2f} MB, {export.n_frames} frames "
+            f"at {export.fps:g} fps, {export.duration_s:.2f} s)",
+            flush=True,
+        )
+        return
+    viewer = replay(analysis)
+    try:
+        if duration_s is None:
+            print("serving; press Ctrl-C to stop", flush=True)
+        else:
+            print(f"serving for {duration_s:g} s", flush=True)
+        viewer.wait(duration_s)
+    except KeyboardInterrupt:
+        print("stopped", flush=True)
+    finally:
+        viewer.close()

@@ -1,0 +1,31 @@
+"""The package metadata lists every subpackage, so a wheel install is complete."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_every_subpackage_is_listed_in_pyproject():
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    listed = set(config["tool"]["setuptools"]["packages"])
+    source = ROOT / "src"
+    found = {
+        ".".join(init.parent.relative_to(source).parts) for init in source.rglob("__init__.py")
+    }
+    missing = found - listed
+    assert not missing, f"add these packages to [tool.setuptools] packages: {sorted(missing)}"
+
+
+def test_data_folders_are_shipped():
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    mapping = config["tool"]["setuptools"]["package-dir"]
+    for package, folder in mapping.items():
+        assert (ROOT / folder).is_dir(), (package, folder)
