@@ -9,7 +9,7 @@ import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 import numpy as np
 
@@ -89,7 +89,7 @@ def write_json(analysis: GaitAnalysis, path: str | Path) -> Path:
 def write_npz(analysis: GaitAnalysis, path: str | Path) -> Path:
     """Write every array of the analysis (compressed NPZ). Returns the path."""
     target = Path(path)
-    arrays = {
+    arrays: dict[str, Any] = {
         "t": analysis.t,
         "q": analysis.q,
         "v": analysis.v,
