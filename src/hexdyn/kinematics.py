@@ -1,6 +1,11 @@
 """Leg kinematics: DH forward kinematics, closed-form inverse kinematics, foot Jacobians.
 
-Everything is vectorised over samples (leading dimensions).
+Everything is vectorised over samples (leading dimensions). :func:`leg_kinematics` gives each
+leg of a robot a :class:`DHLeg` (closed-form IK) where the leg is a 3R leg of the paper's DH
+pattern, and a :class:`~hexdyn.numeric_ik.NumericLeg` (damped least squares) otherwise; both have
+the same interface (``ik``, ``fk``, ``fk_body``, ``jacobian``, ``jdot_qdot``, ``body_to_leg``,
+``leg_to_body``, ``leg``, ``lower_rad``, ``upper_rad``, ``hip_position_body``,
+``hip_rotation_body``).
 
 Frames: the *leg frame* {0} sits at the hip (the first joint), with the orientation of that
 joint's frame in the body frame (parallel to the body for the paper's hexapod). The *body
@@ -29,6 +34,7 @@ import pinocchio as pin
 
 from hexdyn.errors import InputError, JointLimitError, ModelError, UnreachableTarget
 from hexdyn.model.robot import Leg, Robot
+from hexdyn.numeric_ik import IKSolution, LegChain, NumericLeg, numeric_leg
 
 BRANCHES = ("knee_up", "knee_down")
 _TOL = 1e-9
@@ -338,21 +344,24 @@ def dh_leg(robot: Robot, leg: Leg) -> DHLeg | None:
     )
 
 
-def leg_kinematics(robot: Robot) -> tuple[DHLeg, ...]:
-    """The DH kinematics of every leg of a robot, in leg order.
+#: The kinematics of one leg: closed-form DH or numeric.
+LegKinematics = DHLeg | NumericLeg
+
+
+def leg_kinematics(robot: Robot) -> tuple[LegKinematics, ...]:
+    """The kinematics of every leg of a robot, in leg order.
+
+    Returns:
+        Per leg, a :class:`DHLeg` where the leg is a 3R chain of the paper's closed-form DH
+        pattern, else a :class:`~hexdyn.numeric_ik.NumericLeg`.
 
     Raises:
-        ModelError: a leg is not a 3R DH chain (numeric IK covers those legs).
+        ModelError: a leg's joint is neither revolute nor prismatic.
     """
-    out = []
+    out: list[LegKinematics] = []
     for leg in robot.legs:
         kin = dh_leg(robot, leg)
-        if kin is None:
-            raise ModelError(
-                f"leg {leg.number} ({leg.name}) is not a 3R Denavit-Hartenberg chain "
-                f"(joints {', '.join(leg.joint_names)})"
-            )
-        out.append(kin)
+        out.append(kin if kin is not None and kin.closed_form else numeric_leg(robot, leg))
     return tuple(out)
 
 
@@ -371,3 +380,17 @@ def pinocchio_foot_jacobian_body(robot: Robot, q: np.ndarray, leg: Leg) -> np.nd
     jac = pin.getFrameJacobian(model, data, leg.foot_frame_id, pin.LOCAL_WORLD_ALIGNED)
     trunk = data.oMf[model.getFrameId(robot.trunk_frame)]
     return trunk.rotation.T @ jac[:3, list(leg.idx_v)]
+
+
+__all__ = [
+    "BRANCHES",
+    "DHLeg",
+    "IKSolution",
+    "LegChain",
+    "LegKinematics",
+    "NumericLeg",
+    "dh_leg",
+    "leg_kinematics",
+    "numeric_leg",
+    "pinocchio_foot_jacobian_body",
+]

@@ -1,22 +1,44 @@
-"""The nominal stance: where each foot stands, in the body frame, at the middle of its stroke.
+"""The nominal stance and a walking plan each robot's legs can reach.
 
-For the paper's hexapod the stance is the paper's: each foot 0.193 m out from its hip (leg
-frame y) on the ground, below the hip. For a robot with ``GaitPlan.foot_reach_m = None`` the
-stance comes from the robot's neutral pose: the feet where Pinocchio's neutral configuration
-puts them, lowered onto the ground plane ``z = -body_height_m`` of the body frame.
+Nominal stance: where each foot stands, in the body frame, at the middle of its stroke. For the
+paper's hexapod it is the paper's: each foot 0.193 m out from its hip (leg frame y) on the
+ground, below the hip. With ``GaitPlan.foot_reach_m = None`` it comes from the robot: the leg
+map's nominal feet (``joints_rad`` or ``foot_body_m``) where it gives them, else the feet where
+Pinocchio's neutral configuration puts them; either way lowered onto the ground plane
+``z = -body_height_m`` of the body frame.
+
+:func:`default_plan` chooses the walking options for a robot: the paper's :class:`GaitPlan` for
+the paper's hexapod, and for any other robot a body height, stroke, step height and cycle time
+its legs can reach (checked by inverse kinematics), unless its leg map's ``[stance]`` sets them.
 """
 
 from __future__ import annotations
 
+import itertools
+import math
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
+from hexdyn.errors import HexdynError, ModelError
 from hexdyn.model.robot import Robot
 
 if TYPE_CHECKING:  # pragma: no cover
+    from hexdyn.kinematics import LegKinematics
     from hexdyn.motion import GaitPlan
+
+#: Body height of a default plan as a fraction of the height at which the legs are stretched.
+HEIGHT_FRACTION = 0.8
+#: Stroke and step height of a default plan, as fractions of the hip's height above the ground.
+STROKE_FRACTION = 0.4
+STEP_FRACTION = 0.15
+#: The smallest sigma_min / sigma_max of the foot Jacobian a default plan accepts.
+MIN_CONDITIONING = 0.05
+#: The motion planner maps foot velocities through a square foot Jacobian: 3 joints per leg.
+PLANNER_JOINTS_PER_LEG = 3
+_G = 9.81
 
 
 def neutral_feet_body(robot: Robot) -> np.ndarray:
@@ -27,6 +49,18 @@ def neutral_feet_body(robot: Robot) -> np.ndarray:
     pin.framesForwardKinematics(model, data, q)
     trunk = data.oMf[model.getFrameId(robot.trunk_frame)]
     return np.array([trunk.actInv(data.oMf[leg.foot_frame_id]).translation for leg in robot.legs])
+
+
+def stance_feet_body(robot: Robot) -> np.ndarray:
+    """The robot's own stance, body frame, m, (n_legs, 3), not lowered to the ground.
+
+    The leg map's nominal feet where it gives them, the neutral pose's feet elsewhere.
+    """
+    feet = neutral_feet_body(robot)
+    for i, leg in enumerate(robot.legs):
+        if leg.nominal_foot_body is not None:
+            feet[i] = leg.nominal_foot_body
+    return feet
 
 
 def nominal_feet_body(robot: Robot, plan: GaitPlan) -> np.ndarray:
@@ -43,8 +77,317 @@ def nominal_feet_body(robot: Robot, plan: GaitPlan) -> np.ndarray:
             feet[i, 0] = leg.hip_position_body[0] + plan.foot_x_m
             feet[i, 1] = leg.hip_position_body[1] + side * plan.foot_reach_m
     else:
-        neutral = neutral_feet_body(robot)
-        feet[:, :2] = neutral[:, :2]
+        own = stance_feet_body(robot)
+        feet[:, :2] = own[:, :2]
         feet[:, 0] += plan.foot_x_m
     feet[:, 2] = -plan.body_height_m
     return feet
+
+
+# --------------------------------------------------------------------------- reachability
+def _reachable(kin: LegKinematics, targets_leg: np.ndarray) -> np.ndarray:
+    """(k,) whether each leg-frame target is reachable within the joint limits."""
+    from hexdyn.numeric_ik import NumericLeg
+
+    if isinstance(kin, NumericLeg):
+        return np.asarray(kin.solve(targets_leg).converged)
+    out = np.zeros(len(targets_leg), dtype=bool)
+    for k, target in enumerate(targets_leg):
+        try:
+            kin.ik(target)
+        except HexdynError:
+            continue
+        out[k] = True
+    return out
+
+
+def _conditioning(kin: LegKinematics, targets_leg: np.ndarray) -> float:
+    """The smallest sigma_min / sigma_max of the foot Jacobian over targets (all reachable)."""
+    q = kin.ik(targets_leg)
+    s = np.linalg.svd(kin.jacobian(q), compute_uv=False)
+    return float(np.min(s[..., -1] / s[..., 0]))
+
+
+def _outward_body(robot: Robot, i: int) -> np.ndarray:
+    leg = robot.legs[i]
+    if leg.side == "left":
+        return np.array([0.0, 1.0, 0.0])
+    if leg.side == "right":
+        return np.array([0.0, -1.0, 0.0])
+    return np.zeros(3)
+
+
+def plan_problems(
+    robot: Robot,
+    plan: GaitPlan,
+    kinematics: tuple[LegKinematics, ...] | None = None,
+    *,
+    min_conditioning: float = 0.0,
+) -> list[str]:
+    """Why a plan's footholds and swing apexes are out of some leg's reach (empty if none).
+
+    Checks, per leg, seven points along the support stroke (the nominal foot +- half the
+    stroke along x, on the ground) and the swing's middle point (the nominal foot raised by the
+    step height and pushed out by the lateral offset) by inverse kinematics within the joint
+    limits, and optionally the foot Jacobian's conditioning there.
+
+    Args:
+        robot: the robot.
+        plan: the walking options.
+        kinematics: per-leg kinematics (default ``leg_kinematics(robot)``).
+        min_conditioning: smallest accepted sigma_min / sigma_max of the foot Jacobian.
+
+    Returns:
+        One line per leg that fails, naming the leg and the point.
+    """
+    from hexdyn.kinematics import leg_kinematics
+
+    kins = kinematics or leg_kinematics(robot)
+    nominal = nominal_feet_body(robot, plan)
+    problems = []
+    for i, kin in enumerate(kins):
+        stroke = np.linspace(-0.5, 0.5, 7)[:, None] * np.array([plan.stroke_m, 0.0, 0.0])
+        support = nominal[i] + stroke
+        middle = (
+            nominal[i]
+            + np.array([0.0, 0.0, plan.swing.step_height_m])
+            + plan.swing.lateral_offset_m * _outward_body(robot, i)
+        )
+        points = np.vstack([support, middle])
+        labels = [f"support point x {u:+.3f} m" for u in stroke[:, 0]] + ["swing middle"]
+        ok = _reachable(kin, kin.body_to_leg(points))
+        if not np.all(ok):
+            k = int(np.flatnonzero(~ok)[0])
+            coords = ", ".join(f"{c:.3f}" for c in points[k])
+            problems.append(
+                f"leg {kin.leg.number} ({kin.leg.name}): {labels[k]} ({coords}) m (body frame) "
+                "is out of reach"
+            )
+            continue
+        if min_conditioning > 0.0:
+            worst = _conditioning(kin, kin.body_to_leg(points))
+            if worst < min_conditioning:
+                problems.append(
+                    f"leg {kin.leg.number} ({kin.leg.name}): the leg is nearly stretched or "
+                    f"folded (Jacobian conditioning {worst:.3f} < {min_conditioning})"
+                )
+    return problems
+
+
+def _deepest_reach(robot: Robot, kins: tuple[LegKinematics, ...]) -> np.ndarray:
+    """Per leg, about the largest depth of the foot below its hip, m, (n_legs,).
+
+    The foot is sent to a point far below its stance; the least-squares IK stops at the
+    reachable point nearest to it (within the joint limits), whose depth is taken. A closed-form
+    leg is scanned instead.
+    """
+    from hexdyn.numeric_ik import NumericLeg
+
+    stance = stance_feet_body(robot)
+    out = np.zeros(len(kins))
+    for i, kin in enumerate(kins):
+        hip_z = float(kin.hip_position_body[2])
+        if isinstance(kin, NumericLeg):
+            far = stance[i].copy()
+            far[2] = hip_z - 3.0 * kin.reach_m
+            sol = kin.solve(kin.body_to_leg(far))
+            out[i] = hip_z - float(kin.fk_body(sol.q[0])[2])
+            continue
+        depths = np.linspace(0.02, 1.5, 150) * kin.reach_m
+        points = np.repeat(stance[i][None, :], depths.size, axis=0)
+        points[:, 2] = hip_z - depths
+        ok = _reachable(kin, kin.body_to_leg(points))
+        out[i] = float(depths[ok].max()) if np.any(ok) else 0.0
+    if np.any(out <= 0.0):
+        i = int(np.flatnonzero(out <= 0.0)[0])
+        leg = kins[i].leg
+        raise ModelError(
+            f"leg {leg.number} ({leg.name}) cannot reach below its hip; give the stance in a "
+            "leg map (docs/legmap.md)"
+        )
+    return out
+
+
+def _is_paper_like(robot: Robot, kins: tuple[LegKinematics, ...]) -> bool:
+    from hexdyn.kinematics import DHLeg
+    from hexdyn.motion import GaitPlan
+
+    if robot.stance != type(robot.stance)() or not all(isinstance(k, DHLeg) for k in kins):
+        return False
+    if any(leg.nominal_foot_body is not None for leg in robot.legs):
+        return False
+    return not plan_problems(robot, GaitPlan(), kins)
+
+
+def _scaled_paper_plan(robot: Robot, kins: tuple[LegKinematics, ...]) -> GaitPlan | None:
+    """The paper's walk scaled to a variant of its hexapod (closed-form DH legs), or None.
+
+    An insect leg's neutral pose (stretched sideways) is no stance, so a DH variant walks like
+    the paper's robot, with every length scaled by its femur + tibia over the paper's 0.215 m:
+    the foot ``a_1 + (a_2 + a_3) / 2`` out from the hip, 0.651 (a_2 + a_3) below it, the
+    paper's stroke, step height and lateral offset in proportion, the paper's 6 s cycle and ramp.
+    """
+    from hexdyn.kinematics import DHLeg
+    from hexdyn.motion import GaitPlan
+    from hexdyn.trajectory import SwingParams
+
+    if robot.stance != type(robot.stance)() or not all(
+        isinstance(k, DHLeg) and k.closed_form for k in kins
+    ):
+        return None
+    if any(leg.nominal_foot_body is not None for leg in robot.legs):
+        return None
+    a1 = min(float(k.a_m[0]) for k in kins)  # type: ignore[union-attr]
+    length = min(float(k.a_m[1] + k.a_m[2]) for k in kins)  # type: ignore[union-attr]
+    scale = length / 0.215
+    hip_z = max(float(k.hip_position_body[2]) for k in kins)
+    plan = GaitPlan(
+        stroke_m=round(0.14 * scale, 4),
+        body_height_m=round(0.14 * scale - hip_z, 4),
+        peak_speed_mps=None,
+        foot_reach_m=round(a1 + 0.5 * length, 4),
+        swing=SwingParams(
+            step_height_m=round(0.025 * scale, 4),
+            lateral_offset_m=round(0.037 * scale, 4),
+            middle_velocity="cartesian",
+        ),
+    )
+    for _ in range(6):
+        if not plan_problems(robot, plan, kins, min_conditioning=MIN_CONDITIONING):
+            return plan
+        plan = replace(plan, stroke_m=round(0.8 * plan.stroke_m, 4))
+    return None
+
+
+def default_plan(robot: Robot) -> GaitPlan:
+    """Walking options a robot's legs can reach.
+
+    For the paper's hexapod (closed-form DH legs that reach the paper's stance, no leg-map
+    stance) this is the paper's ``GaitPlan()``; for a variant of it whose legs do not reach that
+    stance, the paper's walk scaled to its legs. For any other robot:
+
+    * the nominal stance comes from the leg map or the neutral pose (``foot_reach_m=None``);
+    * ``body_height_m``: the leg map's, else the mean height of the leg map's nominal feet,
+      else :data:`HEIGHT_FRACTION` of the height at which the shortest leg is stretched below
+      its stance;
+    * ``stroke_m`` and ``step_height_m``: the leg map's, else :data:`STROKE_FRACTION` and
+      :data:`STEP_FRACTION` of the hips' height above the ground (the stroke at most 0.6 of the
+      spacing of neighbouring hips on a side), shrunk until every leg reaches every support
+      point and the swing apex with a well-conditioned Jacobian (:func:`plan_problems`);
+    * ``cycle_time_s``: the leg map's, else ``8 sqrt(hip height / g)`` (about 1.3 s for Solo);
+    * the body's trapezoidal profile with the paper's ramp fraction (``peak_speed_mps=None``),
+      no lateral offset of the swing and the Cartesian middle velocity (the paper's joint
+      velocities belong to its leg).
+
+    Args:
+        robot: the robot.
+
+    Returns:
+        The :class:`~hexdyn.motion.GaitPlan`.
+
+    Raises:
+        ModelError: a leg does not have 3 joints (the planner needs a square foot Jacobian), or
+            no reachable plan was found (the message says what to set in the leg map).
+    """
+    from hexdyn.kinematics import leg_kinematics
+    from hexdyn.motion import GaitPlan
+    from hexdyn.trajectory import SwingParams
+
+    kins = leg_kinematics(robot)
+    if _is_paper_like(robot, kins):
+        return GaitPlan()
+    scaled = _scaled_paper_plan(robot, kins)
+    if scaled is not None:
+        return scaled
+    for kin in kins:
+        if kin.leg.n_joints != PLANNER_JOINTS_PER_LEG:
+            raise ModelError(
+                f"leg {kin.leg.number} ({kin.leg.name}) has {kin.leg.n_joints} joints; the "
+                f"gait planner needs legs of {PLANNER_JOINTS_PER_LEG} joints (a square foot "
+                "Jacobian). Its inverse kinematics works (hexdyn.kinematics.leg_kinematics)"
+            )
+    given = robot.stance
+    hips_z = np.array([kin.hip_position_body[2] for kin in kins])
+    if given.body_height_m is not None:
+        heights = [given.body_height_m]
+    elif all(leg.nominal_foot_body is not None for leg in robot.legs):
+        heights = [-float(np.mean([leg.nominal_foot_body[2] for leg in robot.legs]))]  # type: ignore[index]
+    else:
+        stretched = float(np.min(_deepest_reach(robot, kins) - hips_z))
+        heights = [round(f * stretched, 3) for f in (HEIGHT_FRACTION, 0.7, 0.6, 0.5)]
+
+    spacing = _hip_spacing(robot)
+    tried = []
+    for height in heights:
+        hip_height = float(np.min(hips_z + height))
+        if hip_height <= 0.0:
+            tried.append(f"body height {height:.3f} m puts a hip below the ground")
+            continue
+        stroke = given.stroke_m or round(min(STROKE_FRACTION * hip_height, 0.6 * spacing), 3)
+        step = given.step_height_m if given.step_height_m is not None else (
+            round(STEP_FRACTION * hip_height, 3)
+        )
+        cycle = given.cycle_time_s or max(0.5, round(8.0 * math.sqrt(hip_height / _G), 1))
+        plan = GaitPlan(
+            cycle_time_s=cycle,
+            stroke_m=stroke,
+            body_height_m=height,
+            peak_speed_mps=None,
+            foot_reach_m=None,
+            swing=SwingParams(
+                step_height_m=step, lateral_offset_m=0.0, middle_velocity="cartesian"
+            ),
+        )
+        fixed = given.stroke_m is not None and given.step_height_m is not None
+        for _ in range(1 if fixed else 8):
+            problems = plan_problems(robot, plan, kins, min_conditioning=MIN_CONDITIONING)
+            if not problems:
+                return plan
+            tried.append(
+                f"height {plan.body_height_m:.3f} m, stroke {plan.stroke_m:.3f} m, step "
+                f"{plan.swing.step_height_m:.3f} m: {problems[0]}"
+            )
+            plan = replace(
+                plan,
+                stroke_m=given.stroke_m or round(0.8 * plan.stroke_m, 4),
+                swing=replace(
+                    plan.swing,
+                    step_height_m=(
+                        given.step_height_m
+                        if given.step_height_m is not None
+                        else round(0.8 * plan.swing.step_height_m, 4)
+                    ),
+                ),
+            )
+        if given.body_height_m is not None:
+            break
+    raise ModelError(
+        f"no reachable default walking plan for {robot.urdf_path.name}; set body_height_m, "
+        "stroke_m and step_height_m in the leg map's [stance] (docs/legmap.md). Tried:\n  "
+        + "\n  ".join(tried[-6:])
+    )
+
+
+def _hip_spacing(robot: Robot) -> float:
+    """The smallest x distance between neighbouring hips on one side, m (inf if none)."""
+    best = math.inf
+    for side in ("left", "right", "center"):
+        xs = sorted(leg.hip_position_body[0] for leg in robot.legs if leg.side == side)
+        for a, b in itertools.pairwise(xs):
+            if b - a > 1e-9:
+                best = min(best, b - a)
+    return best
+
+
+__all__ = [
+    "HEIGHT_FRACTION",
+    "MIN_CONDITIONING",
+    "PLANNER_JOINTS_PER_LEG",
+    "STEP_FRACTION",
+    "STROKE_FRACTION",
+    "default_plan",
+    "neutral_feet_body",
+    "nominal_feet_body",
+    "plan_problems",
+    "stance_feet_body",
+]

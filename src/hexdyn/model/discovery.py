@@ -1,146 +1,392 @@
 """Leg discovery: the serial chains of one-DoF joints from the trunk to a foot.
 
-Legs are found from the URDF tree, not from names: every leaf link of the URDF is a candidate
-foot; its chain of joints up to the trunk is a leg when every moving joint on it has one degree
-of freedom and there is at least one. Legs are ordered front to rear (hip x descending), left
-before right (hip y descending): the paper's numbering for the hexapod.
+Legs are found from the URDF tree, not from names. Every leaf link is a candidate foot; its
+chain of moving joints up to the trunk must have at least one joint and only one-DoF joints
+(revolute, continuous, prismatic). Real URDFs have leaves that are not feet (motor rotors,
+shoulder covers, sensors), so candidates are then pruned:
+
+1. a leaf whose chain is a strict prefix of another leaf's chain is a part of that leg (a rotor
+   on the thigh), not a foot;
+2. leaves with the same chain (the foot and, say, a sensor on the shank) are one leg: the foot
+   is the one named like a foot (``foot``, ``toe``, ``contact``, ``sole``, ``paw``), else
+   the farthest from the hip at the neutral pose;
+3. chains that share their first joint but branch later are one leg: the deepest chain wins
+   (then the name, then the distance);
+4. where at least two of the remaining feet are named like feet, chains whose leaf is not (an
+   arm, an antenna) are not legs.
+
+Each leaf not taken is reported with the reason (:attr:`hexdyn.Robot.discovery_notes`, and the
+error message when no leg is found). A leg map (:mod:`hexdyn.model.legmap`) replaces all this:
+it names the feet and orders the legs. Without one, legs are ordered front to rear (hip x
+descending), left before right (hip y descending): the paper's numbering for the hexapod and FL,
+FR, HL, HR for a quadruped.
 """
 
 from __future__ import annotations
 
-import os
-import xml.etree.ElementTree as ET
-from pathlib import Path
+import difflib
+import re
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
 from hexdyn.errors import ModelError
+from hexdyn.model.legmap import LegMap, LegSpec
 from hexdyn.model.robot import Leg
+from hexdyn.model.urdf_tree import UrdfTree
 
-_ONE_DOF_TYPES = {"revolute", "continuous", "prismatic"}
-
-
-def _parse(urdf_path: Path) -> ET.Element:
-    try:
-        return ET.parse(urdf_path).getroot()
-    except ET.ParseError as exc:
-        raise ModelError(f"{urdf_path} is not well-formed XML: {exc}") from exc
+#: Link names that look like feet.
+FOOT_NAME = re.compile(r"foot|toe|contact|sole|paw", re.IGNORECASE)
+_SEPARATORS = "_-. "
 
 
-def trunk_link_name(urdf_path: Path) -> str:
-    """The root link of the URDF tree (the link that is no joint's child)."""
-    root = _parse(urdf_path)
-    links = [link.attrib["name"] for link in root.findall("link")]
-    children = {
-        joint.find("child").attrib["link"]  # type: ignore[union-attr]
-        for joint in root.findall("joint")
-    }
-    roots = [name for name in links if name not in children]
-    if len(roots) != 1:
-        raise ModelError(f"{urdf_path}: expected one root link, found {roots or 'none'}")
-    return roots[0]
-
-
-def leaf_links(urdf_path: Path) -> list[str]:
-    """Links that are no joint's parent, in file order."""
-    root = _parse(urdf_path)
-    parents = {
-        joint.find("parent").attrib["link"]  # type: ignore[union-attr]
-        for joint in root.findall("joint")
-    }
-    names = [link.attrib["name"] for link in root.findall("link")]
-    return [name for name in names if name not in parents]
+@dataclass
+class _Chain:
+    foot: str
+    frame_id: int
+    joints: list[int]
+    names: list[str]
+    reach_m: float = 0.0
+    footlike: bool = False
+    notes: list[str] = field(default_factory=list)
 
 
 def _common_prefix(names: list[str]) -> str:
-    prefix = os.path.commonprefix(names)  # noqa: RUF071 - a character prefix is what we want
-    return prefix.rstrip("_-. ")
+    """The common prefix of names, cut back to a separator (``FL_HAA, FL_HFE`` -> ``FL``)."""
+    if not names:
+        return ""
+    prefix = names[0]
+    for name in names[1:]:
+        while not name.startswith(prefix):
+            prefix = prefix[:-1]
+    if len(names) > 1 and prefix and prefix[-1] not in _SEPARATORS:
+        complete = all(len(n) == len(prefix) or n[len(prefix)] in _SEPARATORS for n in names)
+        if not complete:
+            cut = max(prefix.rfind(s) for s in _SEPARATORS)
+            prefix = prefix[: cut + 1] if cut >= 0 else ""
+    return prefix.rstrip(_SEPARATORS)
 
 
-def discover_legs(model: pin.Model, urdf_path: Path, trunk: str) -> tuple[Leg, ...]:
+def _root_joint(model: pin.Model) -> int:
+    return 1 if model.njoints > 1 and model.names[1] == "root_joint" else 0
+
+
+def _frame_id(model: pin.Model, name: str) -> int | None:
+    """A frame by name, preferring a link (body) frame."""
+    if model.existFrame(name, pin.FrameType.BODY):
+        return int(model.getFrameId(name, pin.FrameType.BODY))
+    if model.existFrame(name):
+        return int(model.getFrameId(name))
+    return None
+
+
+def _chain_to(model: pin.Model, frame_id: int) -> tuple[list[int], str | None]:
+    """Moving joints from the trunk to a frame, trunk first, and why it is not a leg (or None)."""
+    root = _root_joint(model)
+    joint = model.frames[frame_id].parentJoint
+    chain: list[int] = []
+    bad = None
+    while joint > root:
+        if model.joints[joint].nv != 1:
+            bad = f"joint {model.names[joint]!r} has {model.joints[joint].nv} DoF, not 1"
+        chain.append(joint)
+        joint = model.parents[joint]
+    chain.reverse()
+    if not chain:
+        bad = "rigidly attached to the trunk (no moving joint)"
+    return chain, bad
+
+
+def _is_prefix(short: list[int], long: list[int]) -> bool:
+    return len(short) < len(long) and long[: len(short)] == short
+
+
+class _Discovery:
+    """The state of one discovery: the model at its neutral pose and the notes so far."""
+
+    def __init__(self, model: pin.Model, tree: UrdfTree, trunk: str) -> None:
+        self.model = model
+        self.tree = tree
+        self.trunk = trunk
+        self.data = model.createData()
+        self.q0 = pin.neutral(model)
+        pin.framesForwardKinematics(model, self.data, self.q0)
+        trunk_id = _frame_id(model, trunk)
+        if trunk_id is None:  # pragma: no cover - the root link is always a frame
+            raise ModelError(f"{tree.path.name}: the trunk link {trunk!r} is not a frame")
+        self.trunk_id = trunk_id
+        self.oMtrunk = self.data.oMf[trunk_id].copy()
+
+    def reach(self, chain: _Chain) -> float:
+        foot = self.data.oMf[chain.frame_id].translation
+        hip = self.data.oMi[chain.joints[0]].translation
+        return float(np.linalg.norm(foot - hip))
+
+    def make_chain(self, foot: str, frame_id: int, joints: list[int]) -> _Chain:
+        chain = _Chain(
+            foot=foot,
+            frame_id=frame_id,
+            joints=joints,
+            names=[self.model.names[j] for j in joints],
+            footlike=bool(FOOT_NAME.search(foot)),
+        )
+        chain.reach_m = self.reach(chain)
+        return chain
+
+    def foot_body(self, frame_id: int, q: np.ndarray | None = None) -> np.ndarray:
+        if q is None:
+            placement = self.data.oMf[frame_id]
+            trunk = self.oMtrunk
+        else:
+            data = self.model.createData()
+            pin.framesForwardKinematics(self.model, data, q)
+            placement = data.oMf[frame_id]
+            trunk = data.oMf[self.trunk_id]
+        return np.array(trunk.actInv(placement).translation, dtype=float)
+
+    def make_leg(
+        self,
+        number: int,
+        name: str,
+        chain: _Chain,
+        nominal_joints: np.ndarray | None = None,
+        nominal_foot: np.ndarray | None = None,
+    ) -> Leg:
+        model = self.model
+        hip = self.oMtrunk.actInv(self.data.oMi[chain.joints[0]])
+        y = float(hip.translation[1])
+        side = "left" if y > 1e-9 else "right" if y < -1e-9 else "center"
+        return Leg(
+            number=number,
+            name=name,
+            side=side,
+            joint_names=tuple(chain.names),
+            joint_ids=tuple(chain.joints),
+            idx_q=tuple(int(model.idx_qs[j]) for j in chain.joints),
+            idx_v=tuple(int(model.idx_vs[j]) for j in chain.joints),
+            foot_frame=chain.foot,
+            foot_frame_id=chain.frame_id,
+            hip_position_body=np.array(hip.translation, dtype=float),
+            hip_rotation_body=np.array(hip.rotation, dtype=float),
+            nominal_joints_rad=nominal_joints,
+            nominal_foot_body=nominal_foot,
+        )
+
+
+def _pick(chains: list[_Chain]) -> tuple[_Chain, str]:
+    """The foot among chains of one leg, and why it won."""
+    best = max(chains, key=lambda c: (len(c.joints), c.footlike, c.reach_m))
+    others = [c for c in chains if c is not best]
+    if others and all(len(c.joints) < len(best.joints) for c in others):
+        why = "the deepest chain"
+    elif best.footlike and any(not c.footlike for c in others):
+        why = "the leaf named like a foot"
+    else:
+        why = "the leaf farthest from the hip"
+    return best, why
+
+
+def _auto_chains(state: _Discovery) -> tuple[list[_Chain], list[str]]:
+    model, tree = state.model, state.tree
+    notes: list[str] = []
+    candidates: list[_Chain] = []
+    for link in tree.leaves:
+        frame_id = _frame_id(model, link)
+        if frame_id is None:  # pragma: no cover - every link is a frame in Pinocchio
+            notes.append(f"{link}: not a frame of the model")
+            continue
+        joints, bad = _chain_to(model, frame_id)
+        if bad is not None:
+            notes.append(f"{link}: {bad}")
+            continue
+        candidates.append(state.make_chain(link, frame_id, joints))
+
+    # 1. a chain that is a strict prefix of another chain ends inside that leg
+    kept = []
+    for chain in candidates:
+        longer = [o for o in candidates if _is_prefix(chain.joints, o.joints)]
+        if longer:
+            other = max(longer, key=lambda o: len(o.joints))
+            notes.append(
+                f"{chain.foot}: not a foot, it hangs from the leg to {other.foot!r} (its "
+                f"chain {', '.join(chain.names)} is the start of that leg's)"
+            )
+        else:
+            kept.append(chain)
+    # 2-3. chains sharing their first joint are one leg
+    groups: dict[int, list[_Chain]] = {}
+    for chain in kept:
+        groups.setdefault(chain.joints[0], []).append(chain)
+    chosen = []
+    for group in groups.values():
+        best, why = _pick(group)
+        for other in group:
+            if other is not best:
+                shared = "the same joints" if other.joints == best.joints else "the hip joint"
+                notes.append(
+                    f"{other.foot}: not a foot, it shares {shared} with {best.foot!r}, "
+                    f"which is {why}"
+                )
+        chosen.append(best)
+    # 4. named feet outvote unnamed leaves
+    if sum(c.footlike for c in chosen) >= 2 and not all(c.footlike for c in chosen):
+        named = ", ".join(c.foot for c in chosen if c.footlike)
+        for chain in chosen:
+            if not chain.footlike:
+                notes.append(
+                    f"{chain.foot}: not taken as a leg: the feet of the other legs are named "
+                    f"like feet ({named}) and this leaf is not; name it in a leg map to use it"
+                )
+        chosen = [c for c in chosen if c.footlike]
+    chosen.sort(
+        key=lambda c: (
+            -round(float(state.oMtrunk.actInv(state.data.oMi[c.joints[0]]).translation[0]), 6),
+            -round(float(state.oMtrunk.actInv(state.data.oMi[c.joints[0]]).translation[1]), 6),
+        )
+    )
+    return chosen, notes
+
+
+def _frame_suggestions(model: pin.Model, tree: UrdfTree, name: str) -> str:
+    frames = [f.name for f in model.frames]
+    close = difflib.get_close_matches(name, frames, n=3, cutoff=0.5)
+    hint = f"; close names: {', '.join(close)}" if close else ""
+    return f"{hint}; the leaf links are: {', '.join(tree.leaves)}"
+
+
+def _map_chains(
+    state: _Discovery, leg_map: LegMap
+) -> list[tuple[LegSpec, _Chain]]:
+    model, tree = state.model, state.tree
+    where = f"leg map {leg_map.source}" if leg_map.source is not None else "leg map"
+    out = []
+    owner: dict[int, str] = {}
+    for number, spec in enumerate(leg_map.legs, start=1):
+        label = f"{where}: leg {number}" + (f" ({spec.name})" if spec.name else "")
+        frame_id = _frame_id(model, spec.foot)
+        if frame_id is None:
+            raise ModelError(
+                f"{label} names foot {spec.foot!r}, which is not a link or frame of "
+                f"{tree.path.name}{_frame_suggestions(model, tree, spec.foot)}"
+            )
+        joints, bad = _chain_to(model, frame_id)
+        if bad is not None:
+            raise ModelError(f"{label}: the chain to foot {spec.foot!r} is not a leg: {bad}")
+        chain = state.make_chain(spec.foot, frame_id, joints)
+        for joint, joint_name in zip(joints, chain.names, strict=True):
+            if joint in owner:
+                raise ModelError(
+                    f"{label}: foot {spec.foot!r} shares joint {joint_name!r} with the leg of "
+                    f"foot {owner[joint]!r}; legs must be separate chains from the trunk"
+                )
+            owner[joint] = spec.foot
+        out.append((spec, chain))
+    return out
+
+
+def _nominal_from_spec(
+    state: _Discovery, spec: LegSpec, chain: _Chain, label: str
+) -> tuple[np.ndarray | None, np.ndarray | None]:
+    model = state.model
+    joints = None
+    foot = None
+    if spec.joints_rad is not None:
+        joints = np.asarray(spec.joints_rad, dtype=float)
+        if joints.size != len(chain.joints):
+            raise ModelError(
+                f"{label}: joints_rad has {joints.size} angles but the leg has "
+                f"{len(chain.joints)} joints ({', '.join(chain.names)})"
+            )
+        for value, joint, name in zip(joints, chain.joints, chain.names, strict=True):
+            index = int(model.idx_qs[joint])
+            lo, hi = model.lowerPositionLimit[index], model.upperPositionLimit[index]
+            if not lo - 1e-9 <= value <= hi + 1e-9:
+                raise ModelError(
+                    f"{label}: joints_rad puts joint {name!r} at {value:g}, outside its limits "
+                    f"[{lo:g}, {hi:g}]"
+                )
+        q = state.q0.copy()
+        q[[int(model.idx_qs[j]) for j in chain.joints]] = joints
+        foot = state.foot_body(chain.frame_id, q)
+    if spec.foot_body_m is not None:
+        given = np.asarray(spec.foot_body_m, dtype=float)
+        if foot is not None and not np.allclose(given, foot, atol=1e-6):
+            raise ModelError(
+                f"{label}: joints_rad puts the foot at ({', '.join(f'{x:.4f}' for x in foot)}) "
+                f"m but foot_body_m says ({', '.join(f'{x:.4f}' for x in given)}) m; give one"
+            )
+        foot = given
+    return joints, foot
+
+
+def discover_legs(
+    model: pin.Model, tree: UrdfTree, leg_map: LegMap | None = None
+) -> tuple[tuple[Leg, ...], tuple[str, ...]]:
     """Find the legs of a model.
 
     Args:
-        model: the Pinocchio model built from ``urdf_path``.
-        urdf_path: the URDF (read for its tree's leaves).
-        trunk: the trunk (root) link name.
+        model: the Pinocchio model built from the tree's URDF.
+        tree: the URDF's tree (its root link is the trunk).
+        leg_map: names the feet and orders the legs; None to find them from the tree.
 
     Returns:
-        The legs, ordered front to rear, left before right, numbered from 1.
+        The legs (numbered from 1, in the leg map's order or front to rear, left before right)
+        and the notes on the leaf links not taken as feet, one line each.
 
     Raises:
-        ModelError: no leg found; the message lists every chain and why it was rejected.
+        ModelError: no leg found (the message lists every chain and why it was not taken); a
+            leg map names a frame that does not exist, a foot rigidly attached to the trunk,
+            legs sharing a joint, or a nominal stance outside the joint limits.
     """
-    data = model.createData()
-    pin.forwardKinematics(model, data, pin.neutral(model))
-    pin.updateFramePlacements(model, data)
-    root_joint = 1 if model.names[1] == "root_joint" else 0
-    trunk_id = model.getFrameId(trunk)
-    oMtrunk = data.oMf[trunk_id]
-
-    found: list[dict] = []
-    rejected: list[str] = []
-    for link in leaf_links(urdf_path):
-        if not model.existFrame(link):
-            rejected.append(f"{link}: not a frame of the model")
-            continue
-        frame_id = model.getFrameId(link)
-        joint = model.frames[frame_id].parentJoint
-        chain: list[int] = []
-        bad = None
-        while joint > root_joint:
-            if model.joints[joint].nv != 1:
-                bad = f"joint {model.names[joint]!r} has {model.joints[joint].nv} DoF, not 1"
-            chain.append(joint)
-            joint = model.parents[joint]
-        chain.reverse()
-        if not chain:
-            rejected.append(f"{link}: rigidly attached to the trunk (no moving joint)")
-            continue
-        if bad is not None:
-            rejected.append(f"{link}: {bad}")
-            continue
-        names = [model.names[j] for j in chain]
-        oMhip = data.oMi[chain[0]]
-        hip = oMtrunk.actInv(oMhip)
-        found.append(
-            {
-                "foot": link,
-                "frame_id": frame_id,
-                "joints": chain,
-                "names": names,
-                "hip_position": np.array(hip.translation, dtype=float),
-                "hip_rotation": np.array(hip.rotation, dtype=float),
-            }
-        )
-
-    if not found:
-        lines = "\n  ".join(rejected) or "(the URDF has no leaf links)"
-        raise ModelError(
-            f"{urdf_path}: no legs found (a leg is a chain of one-DoF joints from the trunk "
-            f"{trunk!r} to a leaf link). Chains examined:\n  {lines}"
-        )
-
-    found.sort(key=lambda c: (-round(c["hip_position"][0], 6), -round(c["hip_position"][1], 6)))
-    legs = []
-    for number, chain in enumerate(found, start=1):
-        y = chain["hip_position"][1]
-        side = "left" if y > 1e-9 else "right" if y < -1e-9 else "center"
-        name = _common_prefix(chain["names"]) or chain["foot"]
-        legs.append(
-            Leg(
-                number=number,
-                name=name,
-                side=side,
-                joint_names=tuple(chain["names"]),
-                joint_ids=tuple(chain["joints"]),
-                idx_q=tuple(model.idx_qs[j] for j in chain["joints"]),
-                idx_v=tuple(model.idx_vs[j] for j in chain["joints"]),
-                foot_frame=chain["foot"],
-                foot_frame_id=chain["frame_id"],
-                hip_position_body=chain["hip_position"],
-                hip_rotation_body=chain["hip_rotation"],
+    state = _Discovery(model, tree, tree.root)
+    nominal: list[tuple[np.ndarray | None, np.ndarray | None]] = []
+    names: list[str | None] = []
+    if leg_map is not None and leg_map.legs:
+        pairs = _map_chains(state, leg_map)
+        chains = [chain for _, chain in pairs]
+        where = f"leg map {leg_map.source}" if leg_map.source is not None else "leg map"
+        for number, (spec, chain) in enumerate(pairs, start=1):
+            nominal.append(_nominal_from_spec(state, spec, chain, f"{where}: leg {number}"))
+            names.append(spec.name)
+        notes: list[str] = []
+    else:
+        chains, notes = _auto_chains(state)
+        nominal = [(None, None)] * len(chains)
+        names = [None] * len(chains)
+        if not chains:
+            lines = "\n  ".join(notes) or "(the URDF has no leaf links)"
+            raise ModelError(
+                f"{tree.path}: no legs found (a leg is a chain of one-DoF joints from the "
+                f"trunk {tree.root!r} to a leaf link; a leg map can name other feet). Chains "
+                f"examined:\n  {lines}"
             )
-        )
-    return tuple(legs)
+
+    legs = []
+    used: set[str] = set()
+    for number, (chain, (joints, foot), given) in enumerate(
+        zip(chains, nominal, names, strict=True), start=1
+    ):
+        name = given or _common_prefix(chain.names) or chain.foot
+        if name in used:
+            name = chain.foot
+        used.add(name)
+        legs.append(state.make_leg(number, name, chain, joints, foot))
+    return tuple(legs), tuple(notes)
+
+
+def trunk_link_name(urdf_path: object) -> str:
+    """The root link of a URDF (the link that is no joint's child)."""
+    from hexdyn.model.urdf_tree import read_urdf_tree
+
+    return read_urdf_tree(urdf_path).root  # type: ignore[arg-type]
+
+
+def leaf_links(urdf_path: object) -> list[str]:
+    """Links of a URDF that are no joint's parent, in file order."""
+    from hexdyn.model.urdf_tree import read_urdf_tree
+
+    return list(read_urdf_tree(urdf_path).leaves)  # type: ignore[arg-type]
+
+
+__all__ = ["FOOT_NAME", "discover_legs", "leaf_links", "trunk_link_name"]

@@ -19,18 +19,24 @@ from hexdyn.errors import ModelError, ParameterError
 from hexdyn.resources import default_xacro_path
 
 _XACRO_NS = "{http://www.ros.org/wiki/xacro}"
-_LINKS = ("coxa", "femur", "tibia")
 _EXPR = re.compile(r"^\$\{(.*)\}$")
 
-#: Parameter families and their valid ranges, for validation and for the error messages.
-_POSITIVE = (
-    [f"{link}_length" for link in _LINKS]
-    + [f"{link}_mass" for link in _LINKS]
-    + [f"{link}_{axis}" for link in _LINKS for axis in ("ixx", "iyy", "izz")]
-    + ["trunk_mass", "trunk_length", "trunk_width", "trunk_height", "foot_radius"]
-    + [f"{link}_effort" for link in _LINKS]
-    + [f"{link}_velocity" for link in _LINKS]
+#: Parameter families and their valid ranges, for validation and for the error messages:
+#: a parameter whose name ends in one of these must be > 0.
+_POSITIVE_SUFFIXES = (
+    "_length",
+    "_mass",
+    "_ixx",
+    "_iyy",
+    "_izz",
+    "_width",
+    "_height",
+    "_radius",
+    "_effort",
+    "_velocity",
 )
+_INERTIA_AXES = ("ixx", "iyy", "izz")
+_HIP_ROWS = ("front", "middle", "rear")
 
 
 def _evaluate_default(text: str) -> float:
@@ -76,10 +82,12 @@ def validate_parameters(
 ) -> dict[str, float]:
     """Merge overrides into the defaults and check that the result is a physical robot.
 
-    Checks: known names; finite numbers; positive lengths, masses, inertias and actuator
-    limits; centre-of-mass ratios in [0, 1]; principal inertias that satisfy the triangle
-    inequality (a physically valid, positive-definite inertia); lower < upper joint limits;
-    hips ordered front > middle > rear in x and not on the far side in y.
+    Checks, by name, for any of the shipped designs: known names; finite numbers; positive
+    lengths, masses, inertias, sizes (``*_width``, ``*_height``, ``*_radius``) and actuator
+    limits; centre-of-mass ratios in [0, 1]; principal inertias (``<link>_ixx/_iyy/_izz``)
+    that satisfy the triangle inequality (a physically valid, positive-definite inertia);
+    ``<joint>_lower`` < ``<joint>_upper``; hips ordered front > middle > rear in x and not on
+    the far side in y; DH twists that are not multiples of pi.
 
     Args:
         overrides: ``{name: value}``, SI units and radians.
@@ -106,18 +114,20 @@ def validate_parameters(
             raise ParameterError(name, value, f"parameter {name!r} must be finite, got {value}")
         params[name] = number
 
-    for name in _POSITIVE:
-        if name in params and not params[name] > 0.0:
+    for name, value in params.items():
+        if name.endswith(_POSITIVE_SUFFIXES) and not value > 0.0:
+            raise ParameterError(name, value, f"parameter {name!r} = {value:g} must be > 0")
+    for name, value in params.items():
+        if name.endswith("_com_ratio") and not 0.0 <= value <= 1.0:
             raise ParameterError(
-                name, params[name], f"parameter {name!r} = {params[name]:g} must be > 0"
+                name, value, f"parameter {name!r} = {value:g} must lie in [0, 1]"
             )
-    for link in _LINKS:
-        name = f"{link}_com_ratio"
-        if not 0.0 <= params[name] <= 1.0:
-            raise ParameterError(
-                name, params[name], f"parameter {name!r} = {params[name]:g} must lie in [0, 1]"
-            )
-        moments = {axis: params[f"{link}_{axis}"] for axis in ("ixx", "iyy", "izz")}
+    links = [name[: -len("_ixx")] for name in params if name.endswith("_ixx")]
+    for link in links:
+        keys = [f"{link}_{axis}" for axis in _INERTIA_AXES]
+        if not all(key in params for key in keys):
+            continue
+        moments = {axis: params[f"{link}_{axis}"] for axis in _INERTIA_AXES}
         for axis, value in moments.items():
             others = sum(v for a, v in moments.items() if a != axis)
             if value > others * (1.0 + 1e-12):
@@ -128,30 +138,36 @@ def validate_parameters(
                     f"of a rigid body's inertia: it must be <= the sum of the other two "
                     f"principal moments ({others:g} kg m^2)",
                 )
-        lower, upper = params[f"{link}_lower"], params[f"{link}_upper"]
+    for name in params:
+        if not name.endswith("_lower") or f"{name[: -len('_lower')]}_upper" not in params:
+            continue
+        prefix = name[: -len("_lower")]
+        lower, upper = params[name], params[f"{prefix}_upper"]
         if not lower < upper:
             raise ParameterError(
-                f"{link}_lower",
+                name,
                 lower,
-                f"parameter '{link}_lower' = {lower:g} rad must be < "
-                f"'{link}_upper' = {upper:g} rad",
+                f"parameter '{prefix}_lower' = {lower:g} rad must be < "
+                f"'{prefix}_upper' = {upper:g} rad",
             )
-    if not params["hip_front_x"] > params["hip_middle_x"] > params["hip_rear_x"]:
-        raise ParameterError(
-            "hip_middle_x",
-            params["hip_middle_x"],
-            "hips must be ordered front to rear: hip_front_x > hip_middle_x > hip_rear_x, got "
-            f"{params['hip_front_x']:g}, {params['hip_middle_x']:g}, {params['hip_rear_x']:g} m",
-        )
-    for row in ("front", "middle", "rear"):
-        name = f"hip_{row}_y"
-        if params[name] < 0.0:
+    rows = [f"hip_{row}_x" for row in _HIP_ROWS]
+    if all(row in params for row in rows):
+        front, middle, rear = (params[row] for row in rows)
+        if not front > middle > rear:
+            raise ParameterError(
+                "hip_middle_x",
+                middle,
+                "hips must be ordered front to rear: hip_front_x > hip_middle_x > hip_rear_x, "
+                f"got {front:g}, {middle:g}, {rear:g} m",
+            )
+    for name in [f"hip_{row}_y" for row in _HIP_ROWS] + ["hip_y"]:
+        if name in params and params[name] < 0.0:
             raise ParameterError(
                 name, params[name], f"parameter {name!r} = {params[name]:g} m must be >= 0 "
                 "(left hips at +y, right hips mirrored at -y)"
             )
     for name in ("left_coxa_twist", "right_coxa_twist"):
-        if abs(math.sin(params[name])) < 1e-6:
+        if name in params and abs(math.sin(params[name])) < 1e-6:
             raise ParameterError(
                 name, params[name], f"parameter {name!r} = {params[name]:g} rad must not be a "
                 "multiple of pi: joint 2 would be parallel to joint 1"
@@ -168,11 +184,12 @@ _BANNER = (
 def render_urdf(
     overrides: Mapping[str, float] | None = None, xacro_path: Path | None = None
 ) -> str:
-    """Render the parametric hexapod to URDF text after validating the parameters.
+    """Render a parametric robot (the shipped hexapods) to URDF text after validating it.
 
     Args:
         overrides: ``{name: value}`` to change from the defaults (SI units, radians).
-        xacro_path: the xacro source; the shipped ``hexapod.urdf.xacro`` by default.
+        xacro_path: the xacro source; the shipped ``hexapod.urdf.xacro`` by default (see
+            :data:`DESIGNS` for the others).
 
     Returns:
         The URDF as a string (deterministic: the same inputs give the same bytes).
@@ -217,3 +234,31 @@ def write_urdf(text: str, path: Path | str) -> Path:
         Path(tmp).unlink(missing_ok=True)
         raise
     return target
+
+
+#: The shipped robot designs: name -> (xacro file, rendered URDF file), in xacro/ and urdf/.
+DESIGNS = {
+    "hexapod": ("hexapod.urdf.xacro", "hexapod.urdf"),
+    "hexapod_sagittal": ("hexapod_sagittal.urdf.xacro", "hexapod_sagittal.urdf"),
+}
+
+
+def design_paths(name: str) -> tuple[Path, Path]:
+    """The xacro source and the committed URDF of a shipped design.
+
+    Args:
+        name: ``"hexapod"`` (the paper's, 3R DH legs) or ``"hexapod_sagittal"`` (mammal-like
+            legs: abduction about x, flexion and knee about y).
+
+    Returns:
+        ``(xacro_path, urdf_path)``.
+
+    Raises:
+        ModelError: an unknown design (the message lists the shipped ones).
+    """
+    from hexdyn.resources import urdf_dir, xacro_dir
+
+    if name not in DESIGNS:
+        raise ModelError(f"unknown robot design {name!r}; shipped: {', '.join(DESIGNS)}")
+    xacro_name, urdf_name = DESIGNS[name]
+    return xacro_dir() / xacro_name, urdf_dir() / urdf_name

@@ -9,6 +9,7 @@ import numpy as np
 import pinocchio as pin
 
 from hexdyn.errors import ModelError
+from hexdyn.model.legmap import LegMap, StanceSpec
 from hexdyn.resources import default_urdf_path
 
 
@@ -29,6 +30,9 @@ class Leg:
         foot_frame_id: Pinocchio frame index of the foot.
         hip_position_body: position of the first joint in the body (trunk) frame, m, (3,).
         hip_rotation_body: orientation of the first joint's frame in the body frame, (3, 3).
+        nominal_joints_rad: the leg map's nominal stance, rad, (n_joints,); None if not given.
+        nominal_foot_body: the leg map's nominal foot position, body frame, m, (3,); None if
+            not given (the stance then comes from the neutral pose, :mod:`hexdyn.stance`).
     """
 
     number: int
@@ -42,6 +46,8 @@ class Leg:
     foot_frame_id: int
     hip_position_body: np.ndarray = field(repr=False)
     hip_rotation_body: np.ndarray = field(repr=False)
+    nominal_joints_rad: np.ndarray | None = field(default=None, repr=False)
+    nominal_foot_body: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def n_joints(self) -> int:
@@ -65,6 +71,9 @@ class Robot:
         floating_base: whether the model has a free-flyer root joint.
         trunk_frame: name of the trunk (body) frame.
         gravity_world: gravity acceleration, m/s^2, world frame, (3,).
+        stance: walking defaults from the leg map (all None without one).
+        leg_map_path: the leg map file used, if any.
+        discovery_notes: the leaf links not taken as feet and why, one line each.
     """
 
     model: pin.Model
@@ -73,6 +82,9 @@ class Robot:
     floating_base: bool
     trunk_frame: str
     gravity_world: np.ndarray = field(repr=False)
+    stance: StanceSpec = field(default_factory=StanceSpec)
+    leg_map_path: Path | None = None
+    discovery_notes: tuple[str, ...] = field(default=(), repr=False)
 
     @property
     def n_legs(self) -> int:
@@ -118,27 +130,42 @@ class Robot:
             f"  mass {self.total_mass_kg:.3f} kg, nq {self.model.nq}, nv {self.model.nv}, "
             f"{'floating' if self.floating_base else 'fixed'} base, "
             f"trunk frame {self.trunk_frame!r}",
-            f"  {self.n_legs} legs:",
         ]
+        if self.leg_map_path is not None:
+            lines.append(f"  leg map {self.leg_map_path}")
+        lines.append(f"  {self.n_legs} legs:")
         for leg in self.legs:
             hip = ", ".join(f"{x:+.4f}" for x in leg.hip_position_body)
             lines.append(
                 f"    {leg.number} {leg.name:<14} {leg.side:<6} hip ({hip}) m, "
                 f"foot {leg.foot_frame!r}, joints {', '.join(leg.joint_names)}"
             )
+        if self.discovery_notes:
+            lines.append("  leaf links not taken as feet:")
+            lines.extend(f"    {note}" for note in self.discovery_notes)
         return "\n".join(lines)
 
 
 def load_robot(
     urdf: str | Path | None = None,
     *,
+    legs: str | Path | LegMap | None = None,
     floating_base: bool = True,
     gravity_world: tuple[float, float, float] = (0.0, 0.0, -9.81),
 ) -> Robot:
     """Load a legged robot from a URDF and find its legs.
 
+    Any URDF whose legs are serial chains of one-DoF joints (revolute, continuous, prismatic)
+    from the trunk (the root link) to a foot works; see :mod:`hexdyn.model.discovery` for how
+    the feet are found and :mod:`hexdyn.model.legmap` for the leg map that settles ambiguous
+    cases. A continuous joint is loaded as a revolute joint without effective limits, so every
+    leg joint has one entry in q.
+
     Args:
         urdf: path of the URDF; the paper's hexapod (``urdf/hexapod.urdf``) by default.
+        legs: a leg map (TOML file or :class:`~hexdyn.model.legmap.LegMap`) naming the feet,
+            ordering the legs and setting the nominal stance; None to find the legs from the
+            URDF tree.
         floating_base: give the model a free-flyer root joint (q = [x y z qx qy qz qw joints],
             v = [linear, angular (base frame), joints]); else the trunk is fixed to the world.
         gravity_world: gravity, m/s^2, world frame (the paper: g = 9.81 m/s^2 down).
@@ -147,30 +174,43 @@ def load_robot(
         The :class:`Robot`.
 
     Raises:
-        ModelError: the file is missing or not a URDF Pinocchio can read, or no legs are found
-            (the message lists the chains found and why each was not taken).
+        ModelError: the file is missing or not a URDF Pinocchio can read; the URDF is not a
+            tree (a link with two parents: a closed kinematic chain); a moving link has no
+            mass or an impossible inertia; no legs are found (the message lists the chains
+            found and why each was not taken); the leg map is invalid or names a frame that
+            does not exist.
     """
-    from hexdyn.model.discovery import discover_legs, trunk_link_name
+    from hexdyn.model.discovery import discover_legs
+    from hexdyn.model.legmap import as_leg_map
+    from hexdyn.model.urdf_tree import check_inertias, read_urdf_tree, urdf_text_for_pinocchio
 
     path = Path(urdf) if urdf is not None else default_urdf_path()
     if not path.is_file():
         raise ModelError(f"URDF file {path} does not exist")
+    leg_map = as_leg_map(legs)
+    tree = read_urdf_tree(path)
+    text = urdf_text_for_pinocchio(tree)
     try:
         if floating_base:
-            model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+            model = pin.buildModelFromXML(text, pin.JointModelFreeFlyer())
         else:
-            model = pin.buildModelFromUrdf(str(path))
+            model = pin.buildModelFromXML(text)
     except Exception as exc:
         raise ModelError(f"Pinocchio cannot load {path} as a URDF: {exc}") from exc
+    check_inertias(model, tree)
     gravity = np.asarray(gravity_world, dtype=float)
     model.gravity = pin.Motion(gravity, np.zeros(3))
-    trunk = trunk_link_name(path)
-    legs = discover_legs(model, path, trunk)
+    found, notes = discover_legs(model, tree, leg_map)
     return Robot(
         model=model,
         urdf_path=path.resolve(),
-        legs=legs,
+        legs=found,
         floating_base=floating_base,
-        trunk_frame=trunk,
+        trunk_frame=tree.root,
         gravity_world=gravity,
+        stance=leg_map.stance if leg_map is not None else StanceSpec(),
+        leg_map_path=(
+            leg_map.source.resolve() if leg_map is not None and leg_map.source else None
+        ),
+        discovery_notes=notes,
     )

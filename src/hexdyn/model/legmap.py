@@ -1,0 +1,238 @@
+"""Leg maps: a small TOML file that names a robot's feet, orders its legs and sets its stance.
+
+A leg map is only needed where the URDF alone is ambiguous (a foot that is not a leaf link, an
+arm that looks like a leg, a stance other than the neutral pose). Its format (docs/legmap.md)::
+
+    [stance]                       # optional; what default_plan(robot) uses
+    body_height_m = 0.24           # body frame above the ground, m
+    stroke_m = 0.08                # foot stroke, m
+    step_height_m = 0.04           # swing height, m
+    cycle_time_s = 1.2             # gait cycle, s
+
+    [[legs]]                       # one table per leg, in the robot's leg order (1, 2, ...)
+    foot = "FL_FOOT"               # a link or frame of the URDF: the contact point
+    name = "FL"                    # optional; default: the common prefix of its joints
+    joints_rad = [0.1, 0.8, -1.6]  # optional nominal stance, trunk outwards, rad
+    # foot_body_m = [0.19, 0.15, -0.24]  # or the nominal foot, body frame, m
+
+Every key is optional except ``foot``; unknown keys are refused (a typo would otherwise be
+silently ignored).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from hexdyn.errors import ModelError
+
+if sys.version_info >= (3, 11):  # pragma: no cover - depends on the interpreter
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+_LEG_KEYS = ("foot", "name", "joints_rad", "foot_body_m")
+_STANCE_KEYS = ("body_height_m", "stroke_m", "step_height_m", "cycle_time_s")
+_TOP_KEYS = ("legs", "stance")
+
+
+@dataclass(frozen=True)
+class LegSpec:
+    """One leg of a leg map.
+
+    Attributes:
+        foot: name of the foot link or frame (its origin is the contact point).
+        name: the leg's name; None for the common prefix of its joint names.
+        joints_rad: nominal stance joint angles, rad, trunk outwards; None if not given.
+        foot_body_m: nominal foot position in the body frame, m, (3,); None if not given.
+    """
+
+    foot: str
+    name: str | None = None
+    joints_rad: tuple[float, ...] | None = None
+    foot_body_m: tuple[float, float, float] | None = None
+
+
+@dataclass(frozen=True)
+class StanceSpec:
+    """Walking defaults of a robot; None where :func:`hexdyn.stance.default_plan` chooses.
+
+    Attributes:
+        body_height_m: height of the body frame above the ground, m, > 0.
+        stroke_m: distance a support foot travels relative to the body, m, > 0.
+        step_height_m: rise of the swing's middle point, m, >= 0.
+        cycle_time_s: gait cycle time, s, > 0.
+    """
+
+    body_height_m: float | None = None
+    stroke_m: float | None = None
+    step_height_m: float | None = None
+    cycle_time_s: float | None = None
+
+
+@dataclass(frozen=True)
+class LegMap:
+    """A robot's leg map (see the module docstring for the file format).
+
+    Attributes:
+        legs: the legs in order; empty to keep the legs found from the URDF.
+        stance: walking defaults.
+        source: the file it was read from (None when built in code).
+    """
+
+    legs: tuple[LegSpec, ...] = ()
+    stance: StanceSpec = field(default_factory=StanceSpec)
+    source: Path | None = None
+
+    def __post_init__(self) -> None:
+        feet = [leg.foot for leg in self.legs]
+        for foot in feet:
+            if feet.count(foot) > 1:
+                raise ModelError(f"{self._where()}: foot {foot!r} is named by more than one leg")
+        names = [leg.name for leg in self.legs if leg.name is not None]
+        for name in names:
+            if names.count(name) > 1:
+                raise ModelError(f"{self._where()}: leg name {name!r} is used twice")
+
+    def _where(self) -> str:
+        return f"leg map {self.source}" if self.source is not None else "leg map"
+
+
+def _number(value: object, what: str, where: str, *, positive: bool, zero_ok: bool) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ModelError(f"{where}: {what} must be a number, got {value!r}")
+    number = float(value)
+    ok = math.isfinite(number) and (number > 0 or (zero_ok and number == 0) or not positive)
+    if not ok:
+        bound = ">= 0" if zero_ok else "> 0"
+        raise ModelError(f"{where}: {what} must be a finite number {bound}, got {value!r}")
+    return number
+
+
+def _numbers(value: object, what: str, where: str, size: int | None) -> tuple[float, ...]:
+    if not isinstance(value, Sequence) or isinstance(value, str):
+        raise ModelError(f"{where}: {what} must be an array of numbers, got {value!r}")
+    out = tuple(_number(v, what, where, positive=False, zero_ok=True) for v in value)
+    if size is not None and len(out) != size:
+        raise ModelError(f"{where}: {what} must have {size} numbers, got {len(out)}")
+    if not out:
+        raise ModelError(f"{where}: {what} is empty")
+    return out
+
+
+def _unknown(table: Mapping[str, object], valid: Sequence[str], where: str) -> None:
+    extra = [key for key in table if key not in valid]
+    if extra:
+        raise ModelError(
+            f"{where}: unknown key {extra[0]!r}; valid keys: {', '.join(valid)} "
+            "(see docs/legmap.md)"
+        )
+
+
+def leg_map_from_dict(data: Mapping[str, object], source: Path | None = None) -> LegMap:
+    """Build a :class:`LegMap` from parsed TOML.
+
+    Args:
+        data: the parsed file (``{"legs": [...], "stance": {...}}``).
+        source: the file, for the messages.
+
+    Returns:
+        The leg map.
+
+    Raises:
+        ModelError: an unknown key, a missing ``foot``, a value of the wrong type or range.
+    """
+    where = f"leg map {source}" if source is not None else "leg map"
+    _unknown(data, _TOP_KEYS, where)
+    stance_data = data.get("stance", {})
+    if not isinstance(stance_data, Mapping):
+        raise ModelError(f"{where}: [stance] must be a table")
+    _unknown(stance_data, _STANCE_KEYS, f"{where} [stance]")
+    stance = StanceSpec(
+        **{
+            key: _number(
+                stance_data[key],
+                key,
+                f"{where} [stance]",
+                positive=True,
+                zero_ok=key == "step_height_m",
+            )
+            for key in _STANCE_KEYS
+            if key in stance_data
+        }
+    )
+    legs_data = data.get("legs", [])
+    if not isinstance(legs_data, Sequence) or isinstance(legs_data, str):
+        raise ModelError(f"{where}: legs must be an array of tables ([[legs]])")
+    legs = []
+    for number, entry in enumerate(legs_data, start=1):
+        here = f"{where} leg {number}"
+        if not isinstance(entry, Mapping):
+            raise ModelError(f"{here}: each [[legs]] entry must be a table")
+        _unknown(entry, _LEG_KEYS, here)
+        foot = entry.get("foot")
+        if not isinstance(foot, str) or not foot:
+            raise ModelError(f"{here}: 'foot' (the foot link or frame name) is required")
+        name = entry.get("name")
+        if name is not None and (not isinstance(name, str) or not name):
+            raise ModelError(f"{here}: 'name' must be a non-empty string, got {name!r}")
+        joints = entry.get("joints_rad")
+        foot_body = entry.get("foot_body_m")
+        legs.append(
+            LegSpec(
+                foot=foot,
+                name=name,
+                joints_rad=None if joints is None else _numbers(joints, "joints_rad", here, None),
+                foot_body_m=(
+                    None
+                    if foot_body is None
+                    else _numbers(foot_body, "foot_body_m", here, 3)  # type: ignore[arg-type]
+                ),
+            )
+        )
+    return LegMap(legs=tuple(legs), stance=stance, source=source)
+
+
+def read_leg_map(path: Path | str) -> LegMap:
+    """Read a leg map file (TOML; see the module docstring).
+
+    Args:
+        path: the file.
+
+    Returns:
+        The :class:`LegMap`.
+
+    Raises:
+        ModelError: the file is missing, not TOML, or not a valid leg map.
+    """
+    source = Path(path)
+    if not source.is_file():
+        raise ModelError(f"leg map {source} does not exist")
+    try:
+        with source.open("rb") as handle:
+            data = tomllib.load(handle)
+    except tomllib.TOMLDecodeError as exc:
+        raise ModelError(f"leg map {source} is not valid TOML: {exc}") from exc
+    return leg_map_from_dict(data, source)
+
+
+def as_leg_map(legs: LegMap | Path | str | None) -> LegMap | None:
+    """A :class:`LegMap` from a leg map, a path to one, or None."""
+    if legs is None or isinstance(legs, LegMap):
+        return legs
+    if isinstance(legs, (str, Path)):
+        return read_leg_map(legs)
+    raise ModelError(f"legs must be a leg map file or a LegMap, got {type(legs).__name__}")
+
+
+__all__ = [
+    "LegMap",
+    "LegSpec",
+    "StanceSpec",
+    "as_leg_map",
+    "leg_map_from_dict",
+    "read_leg_map",
+]
