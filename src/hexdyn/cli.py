@@ -7,13 +7,19 @@ a one-line message and exit status 2, never a traceback.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from hexdyn.errors import HexdynError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from hexdyn.model.robot import Robot
+    from hexdyn.motion import GaitPlan
 
 EXIT_USAGE = 2
 
@@ -22,6 +28,43 @@ def _add_robot_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--urdf", type=Path, default=None, help="robot URDF (default: the paper's hexapod)"
     )
+    parser.add_argument(
+        "--legs",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="leg map (TOML): feet, leg order, stance; see docs/legmap.md",
+    )
+
+
+def _load(args: argparse.Namespace) -> Robot:
+    from hexdyn.model import load_robot
+
+    return load_robot(args.urdf, legs=args.legs)
+
+
+def _plan(args: argparse.Namespace, robot: Robot) -> GaitPlan:
+    """The robot's default plan with the options given on the command line."""
+    from hexdyn.stance import default_plan
+
+    plan = default_plan(robot)
+    changes = {
+        name: getattr(args, name)
+        for name in ("support_mode", "body_profile")
+        if getattr(args, name, None) is not None
+    }
+    if changes.get("body_profile") == "constant":
+        changes["peak_speed_mps"] = None
+    return dataclasses.replace(plan, **changes)
+
+
+def _gait(args: argparse.Namespace, robot: Robot) -> str:
+    from hexdyn.gait import default_gait_name
+    from hexdyn.motion import resolve_gait
+
+    name = args.gait or default_gait_name(robot.n_legs)
+    resolve_gait(name, robot.n_legs)  # a bad gait name fails before any output
+    return str(name)
 
 
 def _cmd_urdf(args: argparse.Namespace) -> int:
@@ -38,26 +81,28 @@ def _cmd_urdf(args: argparse.Namespace) -> int:
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
-    from hexdyn.kinematics import dh_leg
-    from hexdyn.model import load_robot
+    from hexdyn.kinematics import leg_kinematics
+    from hexdyn.stance import default_plan, nominal_feet_body
 
-    robot = load_robot(args.urdf)
+    robot = _load(args)
     print(robot.summary())
-    print("\nleg inverse kinematics (knee up), foot target in the leg frame:")
-    for leg in robot.legs:
-        kin = dh_leg(robot, leg)
-        if kin is None or not kin.closed_form:
-            print(f"  leg {leg.number} {leg.name}: not a 3R DH leg (numeric IK)")
-            continue
-        side = 1.0 if leg.side != "right" else -1.0
-        target = np.array([0.0, side * args.reach, -args.depth])
+    plan = default_plan(robot)
+    feet = nominal_feet_body(robot, plan)
+    print(
+        f"\nnominal stance (body height {plan.body_height_m:.3f} m): inverse kinematics of each "
+        "foot, target in the leg frame"
+    )
+    for kin, foot_body in zip(leg_kinematics(robot), feet, strict=True):
+        leg = kin.leg
+        target = kin.body_to_leg(foot_body)
         q = kin.ik(target)
-        back = kin.fk(q)
+        error = float(np.linalg.norm(kin.fk(q) - target))
         angles = ", ".join(f"{a:+8.3f}" for a in np.degrees(q))
+        coords = ", ".join(f"{c:+.3f}" for c in target)
+        kind = "closed form" if getattr(kin, "closed_form", False) else "numeric"
         print(
-            f"  leg {leg.number} {leg.name:<13} target ({target[0]:+.3f}, {target[1]:+.3f}, "
-            f"{target[2]:+.3f}) m -> theta = ({angles}) deg, FK error "
-            f"{np.linalg.norm(back - target):.1e} m"
+            f"  leg {leg.number} {leg.name:<13} ({coords}) m -> ({angles}) deg, "
+            f"FK error {error:.1e} m, {kind}"
         )
     return 0
 
@@ -97,24 +142,22 @@ def _summary_table(analysis: object) -> str:
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
     from hexdyn.analysis import ForceOptions, analyze
-    from hexdyn.model import load_robot
-    from hexdyn.motion import GaitPlan, resolve_gait
     from hexdyn.report import write_csv, write_json, write_npz
 
     options = ForceOptions(
         model=args.force_model, mu=args.mu, n_facets=args.facets, solver=args.solver
     )
-    plan = GaitPlan(support_mode=args.support_mode, body_profile=args.body_profile)
-    robot = load_robot(args.urdf)
-    resolve_gait(args.gait, robot.n_legs)  # a bad gait name fails before any output
+    robot = _load(args)
+    gait = _gait(args, robot)
+    plan = _plan(args, robot)
     print(
         f"hexdyn analyze: {robot.model.name} ({robot.n_legs} legs, {robot.total_mass_kg:.3f} kg), "
-        f"{args.gait} gait, {args.force_model} forces, {args.rate:g} Hz, {args.cycles} cycle(s)",
+        f"{gait} gait, {args.force_model} forces, {args.rate:g} Hz, {args.cycles} cycle(s)",
         file=sys.stderr,
     )
     result = analyze(
         robot,
-        args.gait,
+        gait,
         rate_hz=args.rate,
         cycles=args.cycles,
         plan=plan,
@@ -160,11 +203,25 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 def _cmd_tables(args: argparse.Namespace) -> int:
     import csv
 
-    from hexdyn.model import load_robot
+    from hexdyn.kinematics import leg_kinematics
+    from hexdyn.stance import default_plan, nominal_feet_body
     from hexdyn.trajectory import coefficient_tables
 
-    robot = load_robot(args.urdf)
-    tables = coefficient_tables(robot, leg_number=args.leg)
+    robot = _load(args)
+    plan = default_plan(robot)
+    kin = leg_kinematics(robot)[robot.leg(args.leg).number - 1]
+    foot_leg = kin.body_to_leg(nominal_feet_body(robot, plan)[kin.leg.number - 1])
+    side = -1.0 if kin.leg.side == "right" else 1.0
+    tables = coefficient_tables(
+        robot,
+        leg_number=kin.leg.number,
+        cycle_time_s=plan.cycle_time_s,
+        stroke_m=plan.stroke_m,
+        peak_speed_mps=plan.peak_speed_mps,
+        foot_y_m=side * float(foot_leg[1]),
+        foot_z_m=float(foot_leg[2]),
+        swing=plan.swing,
+    )
     print(tables.to_text())
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -185,12 +242,13 @@ def _cmd_tables(args: argparse.Namespace) -> int:
 
 def _cmd_replay(args: argparse.Namespace) -> int:
     from hexdyn.analysis import ForceOptions, analyze
-    from hexdyn.model import load_robot
     from hexdyn.viz import run_replay_cli
 
-    robot = load_robot(args.urdf)
+    robot = _load(args)
     options = ForceOptions(model=args.force_model, mu=args.mu)
-    result = analyze(robot, args.gait, rate_hz=args.rate, forces=options)
+    result = analyze(
+        robot, _gait(args, robot), rate_hz=args.rate, forces=options, plan=_plan(args, robot)
+    )
     run_replay_cli(result, None if args.html is None else str(args.html), args.duration)
     return 0
 
@@ -229,7 +287,9 @@ def build_parser() -> argparse.ArgumentParser:
         "analyze", help="joint torques and foot forces over a gait (CSV, JSON, NPZ, figures)"
     )
     _add_robot_options(analyze)
-    analyze.add_argument("--gait", default="tripod", help="gait name (default: tripod)")
+    analyze.add_argument(
+        "--gait", default=None, help="gait name (default: tripod for 6 legs, trot for 4)"
+    )
     analyze.add_argument(
         "--force-model",
         default="qp",
@@ -242,11 +302,11 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--rate", type=float, default=100.0, help="sampling rate, Hz (100)")
     analyze.add_argument("--cycles", type=int, default=1, help="gait cycles (1)")
     analyze.add_argument(
-        "--support-mode", default="exact", choices=("exact", "paper"),
-        help="support trajectories: exact IK or the paper's least-squares fit",
+        "--support-mode", default=None, choices=("exact", "paper"),
+        help="support trajectories: exact IK (default) or the paper's least-squares fit",
     )
     analyze.add_argument(
-        "--body-profile", default="trapezoidal", choices=("trapezoidal", "smooth", "constant"),
+        "--body-profile", default=None, choices=("trapezoidal", "smooth", "constant"),
         help="body velocity profile (default: the paper's trapezoid)",
     )
     analyze.add_argument("--out", default="hexdyn-out", help="output folder (hexdyn-out)")
@@ -269,7 +329,9 @@ def build_parser() -> argparse.ArgumentParser:
         "replay", help="Meshcat replay of the analyzed cycle: live on 127.0.0.1 or one HTML file"
     )
     _add_robot_options(replay)
-    replay.add_argument("--gait", default="tripod", help="gait name (default: tripod)")
+    replay.add_argument(
+        "--gait", default=None, help="gait name (default: tripod for 6 legs, trot for 4)"
+    )
     replay.add_argument(
         "--force-model", default="qp", choices=("paper", "qp", "whole-body"),
         help="foot-force distribution (default: qp)",

@@ -505,3 +505,21 @@ __all__ = [
     "SupportPhase",
     "gait_by_name",
 ]
+
+
+#: The gait used when none is named, by number of legs.
+DEFAULT_GAITS: Mapping[int, str] = MappingProxyType({6: "tripod", 4: "trot"})
+
+
+def default_gait_name(n_legs: int) -> str:
+    """The gait used when none is named: ``tripod`` for six legs, ``trot`` for four.
+
+    Raises:
+        GaitError: no built-in gait for ``n_legs`` legs.
+    """
+    if n_legs not in DEFAULT_GAITS:
+        raise GaitError(
+            f"no built-in gait for {n_legs} legs (built-in: "
+            f"{', '.join(f'{n} legs' for n in sorted(GAITS))}); pass a GaitPattern"
+        )
+    return DEFAULT_GAITS[n_legs]
