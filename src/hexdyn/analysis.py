@@ -27,7 +27,7 @@ from hexdyn.contact import (
     paper_body_wrench,
     resolve_force_solver,
 )
-from hexdyn.dynamics import DynamicsTerms, compute_dynamics_terms
+from hexdyn.dynamics import METHODS, DynamicsTerms, compute_dynamics_terms
 from hexdyn.errors import InputError, ParameterError
 from hexdyn.model.robot import Robot
 from hexdyn.motion import GaitPlan, Motion, plan_motion, resolve_gait
@@ -88,6 +88,87 @@ def _paper_wrench(robot: Robot, motion: Motion, rows: slice) -> tuple[np.ndarray
     return body, wrench
 
 
+def contact_groups(contact: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Samples grouped by contact pattern (which legs support).
+
+    Args:
+        contact: (n, n_legs) bool, True where a foot supports.
+
+    Returns:
+        ``(legs, samples)`` per pattern, in the order of the patterns' first samples:
+        the supporting legs' indices and the indices of the samples with that pattern.
+    """
+    n, n_legs = contact.shape
+    if n == 0:
+        return []
+    if n_legs <= 62:
+        codes = contact.astype(np.int64) @ (np.int64(1) << np.arange(n_legs, dtype=np.int64))
+    else:  # pragma: no cover - more legs than bits
+        codes = np.unique(contact, axis=0, return_inverse=True)[1].ravel()
+    inverse = np.unique(codes, return_inverse=True)[1]
+    order = np.argsort(inverse, kind="stable")
+    bounds = np.flatnonzero(np.diff(inverse[order])) + 1
+    groups = []
+    for members in np.split(order, bounds):
+        groups.append((np.flatnonzero(contact[members[0]]), members))
+    groups.sort(key=lambda group: int(group[1][0]))
+    return groups
+
+
+def support_margins(
+    com_world: np.ndarray, foot_positions_world: np.ndarray, contact: np.ndarray
+) -> np.ndarray:
+    """Static stability margins of many samples at once, m (positive inside), (N,).
+
+    The same margin as :func:`hexdyn.stability.stability_margin`: the signed distance of the
+    centre of mass's ground projection to the convex hull of the support feet (its boundary
+    inside, the hull outside; minus the distance to the segment or point when the feet are
+    collinear; ``-inf`` with no foot down), for every sample of each contact pattern in one
+    vectorised pass. An edge of the hull is a pair of feet with every other foot on its left
+    (within 1e-15 m^2, the hull's collinearity tolerance); inside means on the left of every
+    edge, and the distance outside is the distance to the nearest segment between two feet
+    (all of them lie in the hull, the hull's edges among them).
+
+    Args:
+        com_world: (N, 3) centre of mass, m, world frame.
+        foot_positions_world: (N, n_legs, 3) foot positions, m, world frame.
+        contact: (N, n_legs) bool, True where the foot supports.
+    """
+    margin = np.full(len(com_world), -np.inf)
+    for legs, rows in contact_groups(np.asarray(contact, dtype=bool)):
+        if legs.size:
+            margin[rows] = _hull_margins(
+                com_world[rows, :2], foot_positions_world[rows][:, legs, :2]
+            )
+    return margin
+
+
+def _hull_margins(point: np.ndarray, feet: np.ndarray) -> np.ndarray:
+    """Signed distances (s,) of points (s, 2) to the hulls of k feet each, (s, k, 2)."""
+    k = feet.shape[1]
+    rel = point[:, None, :] - feet  # (s, k, 2)
+    if k == 1:
+        return -np.sqrt(np.sum(rel[:, 0] ** 2, axis=-1))
+    i, j = np.triu_indices(k, 1)
+    edge = feet[:, j] - feet[:, i]  # (s, P, 2)
+    length2 = np.sum(edge * edge, axis=-1)
+    along = np.sum(rel[:, i] * edge, axis=-1) / np.where(length2 > 0.0, length2, 1.0)
+    closest = feet[:, i] + np.clip(along, 0.0, 1.0)[..., None] * edge
+    outside = np.sqrt(np.min(np.sum((point[:, None, :] - closest) ** 2, axis=-1), axis=1))
+    # ordered pairs (a, b): the cross product of b - a with every foot - a
+    a, b = (x.ravel() for x in np.nonzero(~np.eye(k, dtype=bool)))
+    ab = feet[:, b] - feet[:, a]  # (s, Q, 2)
+    to_feet = feet[:, None, :, :] - feet[:, a][:, :, None, :]  # (s, Q, k, 2)
+    turn = ab[..., None, 0] * to_feet[..., 1] - ab[..., None, 1] * to_feet[..., 0]  # (s, Q, k)
+    has_area = np.max(np.abs(turn), axis=(1, 2)) > 1e-15
+    norm = np.sqrt(np.sum(ab * ab, axis=-1))
+    edge_of_hull = (np.min(turn, axis=-1) >= -1e-15) & (norm > 0.0)
+    signed = (ab[..., 0] * rel[:, a, 1] - ab[..., 1] * rel[:, a, 0]) / np.where(norm > 0, norm, 1)
+    signed = np.where(edge_of_hull, signed, np.inf)
+    inner = np.min(signed, axis=1)
+    return np.where(has_area & (inner >= 0.0), inner, -outside)
+
+
 def distribute_over_motion(
     robot: Robot,
     motion: Motion,
@@ -114,10 +195,7 @@ def distribute_over_motion(
         wrench_all = terms.rnea[:, :6]
     else:
         reference, wrench_all = _paper_wrench(robot, motion, rows)
-    patterns, group = np.unique(contact, axis=0, return_inverse=True)
-    for g, pattern in enumerate(patterns):
-        sel = np.flatnonzero(group.ravel() == g)
-        legs = np.flatnonzero(pattern)
+    for legs, sel in contact_groups(contact):
         if legs.size == 0:
             status[sel] = STATUS_NAMES.index("unbalanced")
             residual[sel] = np.linalg.norm(wrench_all[sel], axis=1)
@@ -175,7 +253,13 @@ def analyze(
             by default.
         forces: full force options; overrides ``force_model`` and ``mu`` when given.
         chunk_size: samples per chunk of the dynamics and force stages (bounds memory).
-        method: dynamics method, ``"fast"`` or ``"reference"``.
+        method: ``"fast"`` or ``"reference"``: the planner (every leg's phases together, or
+            one phase at a time; :func:`~hexdyn.motion.plan_motion`), the dynamics terms
+            (batched and vectorised, or CRBA and frame Jacobians sample by sample;
+            :func:`~hexdyn.dynamics.compute_dynamics_terms`) and the stability margins (all
+            samples of a contact pattern at once, or one convex hull per sample). Both give
+            the same results to rounding; the force distribution's own fast path is
+            ``ForceOptions.fast``.
         progress: called with a short message as each stage and chunk finishes.
 
     Returns:
@@ -191,11 +275,13 @@ def analyze(
     options = forces or ForceOptions(model=force_model, mu=mu)
     if not (isinstance(chunk_size, (int, np.integer)) and chunk_size >= 1):
         raise ParameterError("chunk_size", chunk_size, f"chunk_size must be >= 1, got {chunk_size}")
+    if method not in METHODS:
+        raise InputError(f"unknown method {method!r}; valid: {', '.join(METHODS)}")
     pattern = resolve_gait(gait, robot.n_legs)
     say = progress or (lambda message: None)
     clock = time.perf_counter()
 
-    motion = plan_motion(robot, pattern, rate_hz=rate_hz, cycles=cycles, plan=plan)
+    motion = plan_motion(robot, pattern, rate_hz=rate_hz, cycles=cycles, plan=plan, method=method)
     n = len(motion.t)
     say(f"planned {n} samples of {pattern.name} ({time.perf_counter() - clock:.2f} s)")
 
@@ -223,7 +309,10 @@ def analyze(
         com[rows] = terms.com_world
         say(f"dynamics, forces and torques: {rows.stop}/{n} samples")
 
-    stability = stability_over_time(motion.t, com, feet, motion.contact)
+    if method == "reference":
+        margin = stability_over_time(motion.t, com, feet, motion.contact).margin_m
+    else:
+        margin = support_margins(com, feet, motion.contact)
     labels = np.array(STATUS_NAMES, dtype=object)[status].astype(str)
     problems = int(np.count_nonzero(status))
     if problems:
@@ -254,7 +343,7 @@ def analyze(
         force_status=labels,
         wrench_residual=residual,
         base_residual=base_residual,
-        stability_margin=stability.margin_m,
+        stability_margin=margin,
         info={
             "solver": options.solver,
             "n_facets": options.n_facets,

@@ -1074,15 +1074,20 @@ def _qp_batch(
         to_solve = np.ones(n, dtype=bool)
     x = x0.copy()
     failed = np.zeros(n, dtype=bool)
+    identity = regularization * np.eye(dim)
+    zeros = np.zeros(dim)
     for i in np.flatnonzero(to_solve):
         G_i = G if G.ndim == 2 else G[i]
-        P_i = A[i].T @ A[i] + regularization * np.eye(dim)
-        problem = qpsolvers.Problem(0.5 * (P_i + P_i.T), -A[i].T @ w[i], G_i, h)
-        xi, _ = _run_solver(problem, solver, settings)
-        if xi is None:
+        P_i = A[i].T @ A[i] + identity
+        # The same QP in the correction d = f - x0 from the unconstrained optimum x0 (the cost's
+        # gradient vanishes there): P is ill-conditioned (reg against A^T A), so a solver's
+        # error scales with the size of its unknown, and d is zero where no constraint binds.
+        problem = qpsolvers.Problem(0.5 * (P_i + P_i.T), zeros, G_i, h - G_i @ x0[i])
+        di, _ = _run_solver(problem, solver, settings)
+        if di is None:
             failed[i] = True
         else:
-            x[i] = xi
+            x[i] = x0[i] + di
     if np.any(failed):
         normals_failed = normals if normals.ndim == 2 else normals[failed]
         x[failed] = _project_into_cones(

@@ -19,22 +19,33 @@ Two methods give the same numbers (to about 1e-12 relative):
 * ``"reference"``: per sample, CRBA for M (symmetrised) times qdd, ``computeGeneralizedGravity``
   for G, ``nonLinearEffects - G`` for H, ``computeJointJacobians`` + ``getFrameJacobian`` for the
   feet, ``centerOfMass`` for the centre of mass.
-* ``"fast"``: three inverse-dynamics passes, G = RNEA(q, 0, 0), H = RNEA(q, v, 0) - G and
-  M qdd = RNEA(q, v, a) - RNEA(q, v, 0), batched over all samples with
-  ``pinocchio.rneaInParallel`` where the installed Pinocchio has it (a loop otherwise), and the
-  forward kinematics, foot Jacobians and centre of mass vectorised over samples in NumPy for
-  trees of free-flyer and axis-aligned revolute joints (a Pinocchio loop for other joint types).
+* ``"fast"``: two inverse-dynamics passes, RNEA(q, v, a) and RNEA(q, v, 0), batched over all
+  samples with ``pinocchio.rneaInParallel`` where the installed Pinocchio has it (a loop
+  otherwise), ``M qdd = RNEA(q, v, a) - RNEA(q, v, 0)`` and ``H = RNEA(q, v, 0) - G``; the
+  forward kinematics, foot Jacobians, centre of mass and G itself (from the subtrees' masses
+  and centres of mass: ``G_j = -z_j . ((c_j - o_j) m_j x g)`` for a revolute joint) vectorised
+  over samples in NumPy for trees of free-flyer and axis-aligned revolute joints (a Pinocchio
+  loop with ``computeGeneralizedGravity`` for other joint types). Batches of at most
+  :data:`LOOP_MAX_SAMPLES` states (a single torque query) skip the vectorisation, whose fixed
+  cost would dominate: one Pinocchio pass per state (RNEA, nonlinear effects, generalized
+  gravity, joint Jacobians).
 """
 
 from __future__ import annotations
 
+import threading
+import weakref
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any, TypeVar
 
 import numpy as np
 import pinocchio as pin
 
 from hexdyn.errors import InputError, ModelError
 from hexdyn.model.robot import Robot
+
+_T = TypeVar("_T")
 
 METHODS = ("fast", "reference")
 """The valid values of ``method``."""
@@ -45,7 +56,10 @@ QUATERNION_NORM_TOL = 1e-6
 DEFAULT_THREADS = 2
 """Threads of the batched inverse dynamics of the fast method."""
 
-_PARALLEL_MIN_ROWS = 64  # smallest RNEA batch worth running on several threads
+LOOP_MAX_SAMPLES = 16
+"""Largest batch the fast method computes state by state instead of vectorised."""
+
+_PARALLEL_MIN_ROWS = 48  # smallest RNEA batch (2 rows a state) worth running on several threads
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,7 +113,8 @@ class DynamicsTerms:
             "com_world": (n, 3),
         }
         for name, shape in expected.items():
-            given = np.shape(getattr(self, name))
+            value = getattr(self, name)
+            given = value.shape if isinstance(value, np.ndarray) else np.shape(value)
             if given != shape:
                 raise InputError(f"DynamicsTerms.{name} must have shape {shape}, got {given}")
         if self.method not in METHODS:
@@ -144,10 +159,40 @@ def _as_batch(x: object, name: str, width: int, what: str) -> np.ndarray:
     return np.ascontiguousarray(arr)
 
 
+_QUATERNIONS: dict[int, tuple[weakref.ref, Any]] = {}
+
+
+def _remembered(
+    cache: dict[int, tuple[weakref.ref, Any]], model: pin.Model, make: Callable[[], _T]
+) -> _T:
+    """``make()``, computed once per model and kept in ``cache`` until the model is dropped."""
+    key = id(model)
+    entry = cache.get(key)
+    if entry is not None and entry[0]() is model:
+        return entry[1]
+    value = make()
+
+    def forget(_ref: weakref.ref, key: int = key) -> None:
+        cache.pop(key, None)
+
+    cache[key] = (weakref.ref(model, forget), value)
+    return value
+
+
 def _quaternion_slices(model: pin.Model) -> list[tuple[str, int]]:
+    """:func:`_find_quaternion_slices`, remembered per model (it walks every joint)."""
+    return _remembered(_QUATERNIONS, model, lambda: _find_quaternion_slices(model))
+
+
+def _find_quaternion_slices(model: pin.Model) -> list[tuple[str, int]]:
     """(joint name, first q index) of every unit-quaternion block of the configuration."""
-    out = []
+    out: list[tuple[str, int]] = []
+    if model.nq == model.nv:
+        return out
+    nqs, nvs = list(model.nqs), list(model.nvs)
     for j in range(1, model.njoints):
+        if nqs[j] == nvs[j]:
+            continue
         kind = model.joints[j].shortname()
         if kind == "JointModelFreeFlyer":
             out.append((model.names[j], model.idx_qs[j] + 3))
@@ -187,7 +232,8 @@ def check_states(
                 f"({n}, {width}), got {arr.shape}"
             )
     for joint, start in _quaternion_slices(model):
-        norms = np.linalg.norm(q_arr[:, start : start + 4], axis=1)
+        quaternion = q_arr[:, start : start + 4]
+        norms = np.sqrt(np.einsum("ni,ni->n", quaternion, quaternion))
         bad = np.abs(norms - 1.0) > QUATERNION_NORM_TOL
         if bad.any():
             sample = int(np.argmax(bad))
@@ -200,8 +246,23 @@ def check_states(
 
 
 # --------------------------------------------------------------------------- inverse dynamics
+_DATA = threading.local()
+
+
+def _cached_data(model: pin.Model) -> pin.Data:
+    """A ``pinocchio.Data`` of ``model``, kept for reuse by the calling thread.
+
+    Creating one costs as much as a dozen inverse-dynamics passes of a hexapod; the entry is
+    dropped when the model is.
+    """
+    cache = getattr(_DATA, "by_model", None)
+    if cache is None:
+        cache = _DATA.by_model = {}
+    return _remembered(cache, model, model.createData)
+
+
 def _rnea_loop(model: pin.Model, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
-    data = model.createData()
+    data = _cached_data(model)
     out = np.empty((q.shape[0], model.nv))
     for n in range(q.shape[0]):
         out[n] = pin.rnea(model, data, q[n], v[n], a[n])
@@ -229,20 +290,51 @@ def _rnea_batch(
     return out
 
 
-def _inverse_dynamics_fast(
+def _inverse_dynamics_pair(
     model: pin.Model, q: np.ndarray, v: np.ndarray, a: np.ndarray, n_threads: int
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray]:
+    """RNEA(q, v, a) and RNEA(q, v, 0) of every state, each (N, nv), in one batch."""
     n = q.shape[0]
-    zeros = np.zeros_like(v)
     stacked = _rnea_batch(
         model,
-        np.concatenate([q, q, q]),
-        np.concatenate([v, v, zeros]),
-        np.concatenate([a, zeros, zeros]),
+        np.concatenate([q, q]),
+        np.concatenate([v, v]),
+        np.concatenate([a, np.zeros_like(a)]),
         n_threads,
     )
-    full, no_acc, gravity = stacked[:n], stacked[n : 2 * n], stacked[2 * n :]
-    return full - no_acc, no_acc - gravity, gravity.copy(), full.copy()
+    return stacked[:n], stacked[n:]
+
+
+def _terms_loop(
+    robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray
+) -> tuple[np.ndarray, ...]:
+    """Every term of a few states, one Pinocchio pass per state.
+
+    Returns:
+        inertial, nonlinear_h, gravity, rnea (N, nv), foot Jacobians (N, n_legs, 3, nv), foot
+        positions (N, n_legs, 3), centre of mass (N, 3).
+    """
+    model = robot.model
+    data = _cached_data(model)
+    n, nv = q.shape[0], model.nv
+    rnea = np.empty((n, nv))
+    nle = np.empty((n, nv))
+    gravity = np.empty((n, nv))
+    jac = np.empty((n, robot.n_legs, 3, nv))
+    feet = np.empty((n, robot.n_legs, 3))
+    com = np.empty((n, 3))
+    frames = [leg.foot_frame_id for leg in robot.legs]
+    world = pin.LOCAL_WORLD_ALIGNED
+    for k in range(n):
+        rnea[k] = pin.rnea(model, data, q[k], v[k], a[k])
+        nle[k] = pin.nonLinearEffects(model, data, q[k], v[k])
+        gravity[k] = pin.computeGeneralizedGravity(model, data, q[k])
+        pin.computeJointJacobians(model, data, q[k])
+        for leg_index, frame in enumerate(frames):
+            jac[k, leg_index] = pin.getFrameJacobian(model, data, frame, world)[:3]
+            feet[k, leg_index] = data.oMf[frame].translation
+        com[k] = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False)
+    return rnea - nle, nle - gravity, gravity, rnea, jac, feet, com
 
 
 # --------------------------------------------------------------------------- kinematics
@@ -297,105 +389,200 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 _MIXED_COLUMNS = ((1, 2), (2, 0), (0, 1))
 
 
+def _gather(arrays: np.ndarray, index: list[int]) -> np.ndarray:
+    """``arrays[index]`` along the first axis, without a copy when the index allows."""
+    if index == list(range(arrays.shape[0])):
+        return arrays
+    if len(set(index)) == 1:
+        return arrays[index[0]][None]
+    return arrays[index]
+
+
 def _kinematics_vectorised(
     robot: Robot, q: np.ndarray, codes: list[int]
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Foot Jacobians, foot positions and centre of mass, vectorised over the samples.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Foot Jacobians, foot positions, centre of mass and G, vectorised over the samples.
 
     The joints of one depth in the tree are placed together, ``oMi = oMparent * placement *
-    M_joint(q)``, with the samples along the last axis of every intermediate array. A revolute
-    joint's Jacobian column at the foot is ``axis × (p_foot - o_i)``, world axes; a
-    free-flyer's columns are ``[R, -skew(p_foot - o_base) R]`` (its velocity is in the base
-    frame).
+    M_joint(q)``, in arrays of their own with the samples along the last axis. A path from the
+    root to a foot has one joint at each depth, so every depth adds one Jacobian column per
+    leg: ``axis × (p_foot - o_i)`` (world axes) for a revolute joint; ``[R, -skew(p_foot -
+    o_base) R]`` for a free flyer (its velocity is in the base frame). Gravity: with ``m_j``
+    and ``s_j`` the mass and first moment (``sum m c``) of the bodies a joint carries,
+    ``G_j = -z_j . ((s_j - m_j o_j) × g)`` for a revolute joint; a free flyer's rows are
+    ``-m_j R^T g`` and ``-R^T ((s_j - m_j o_j) × g)``.
+
+    Returns:
+        foot Jacobians (N, n_legs, 3, nv), foot positions (N, n_legs, 3), centre of mass
+        (N, 3) and generalized gravity (N, nv).
     """
     model = robot.model
-    n, nj = q.shape[0], model.njoints
-    parents = np.array(model.parents)
-    code = np.array([0, *codes])
-    depth = np.zeros(nj, dtype=int)
+    n, nj, nv, n_legs = q.shape[0], model.njoints, model.nv, robot.n_legs
+    parents = list(model.parents)
+    idx_q, idx_v = list(model.idx_qs), list(model.idx_vs)
+    code = [0, *codes]
+    depth = [0] * nj
     for j in range(1, nj):
         depth[j] = depth[parents[j]] + 1
-    placement_rot = np.array([model.jointPlacements[j].rotation for j in range(nj)])
-    placement_pos = np.array([model.jointPlacements[j].translation for j in range(nj)])
-    identity = np.all(placement_rot == np.eye(3), axis=(1, 2))
-    idx_q = np.array(model.idx_qs)
-    q_t = q.T  # (nq, N)
+    levels = [[j for j in range(1, nj) if depth[j] == d] for d in range(1, max(depth) + 1)]
+    slot = [0] * nj  # position of each joint within its depth
+    for joints in levels:
+        for s_, j in enumerate(joints):
+            slot[j] = s_
+    q_t = np.ascontiguousarray(q.T)  # (nq, N)
+    g_world = np.asarray(model.gravity.linear, dtype=float)
 
-    rot = np.empty((nj, 3, 3, n))  # world orientation of each joint frame, samples last
-    pos = np.empty((nj, 3, n))  # world position of each joint frame, m
-    rot[0] = np.eye(3)[..., None]
-    pos[0] = 0.0
-    for level in range(1, int(depth.max()) + 1):
-        joints = np.flatnonzero(depth == level)
-        rot_parent, pos_parent = rot[parents[joints]], pos[parents[joints]]
-        # oR_parent @ R_placement (k, 3, 3, N) and o_parent + oR_parent @ p_placement (k, 3, N)
-        pos_in = pos_parent + np.einsum("kabn,kb->kan", rot_parent, placement_pos[joints])
-        rot_in = rot_parent.copy()
-        turned = ~identity[joints]
-        if turned.any():
-            rot_in[turned] = np.einsum(
-                "kabn,kbc->kacn", rot_parent[turned], placement_rot[joints[turned]], optimize=True
-            )
-        for axis, (i, k) in enumerate(_MIXED_COLUMNS):
-            group = code[joints] == axis
-            if not group.any():
+    # forward kinematics, one depth at a time: rot (k, 3, 3, N), pos (k, 3, N) per depth
+    rots: list[np.ndarray] = []
+    poss: list[np.ndarray] = []
+    for d, joints in enumerate(levels):
+        k = len(joints)
+        placement_rot = np.array([model.jointPlacements[j].rotation for j in joints])
+        placement_pos = np.array([model.jointPlacements[j].translation for j in joints])
+        if d == 0:  # children of the universe
+            rot_in = np.broadcast_to(placement_rot[..., None], (k, 3, 3, n))
+            pos = np.broadcast_to(placement_pos[..., None], (k, 3, n)).copy()
+        else:
+            up = [slot[parents[j]] for j in joints]
+            rot_parent, pos_parent = _gather(rots[d - 1], up), _gather(poss[d - 1], up)
+            pos = pos_parent + np.einsum("kabn,kb->kan", rot_parent, placement_pos)
+            if np.all(placement_rot == np.eye(3)):
+                rot_in = np.broadcast_to(rot_parent, (k, 3, 3, n))
+            else:
+                rot_in = np.einsum("kabn,kbc->kacn", rot_parent, placement_rot)
+        rot = np.empty((k, 3, 3, n))
+        kinds = [code[j] for j in joints]
+        for axis, (i, c) in enumerate(_MIXED_COLUMNS):
+            group = [g for g, kind in enumerate(kinds) if kind == axis]
+            if not group:
                 continue
-            members = joints[group]
-            angles = q_t[idx_q[members]][:, None, :]  # (g, 1, N)
+            every = len(group) == k
+            sel = slice(None) if every else group
+            angles = q_t[[idx_q[joints[g]] for g in group]][:, None, :]  # (g, 1, N)
             cos, sin = np.cos(angles), np.sin(angles)
-            col_i, col_k = rot_in[group, :, i, :], rot_in[group, :, k, :]
-            rot[members] = rot_in[group]
-            rot[members, :, i, :] = cos * col_i + sin * col_k
-            rot[members, :, k, :] = cos * col_k - sin * col_i
-            pos[members] = pos_in[group]
-        for inner in np.flatnonzero(code[joints] == _FREE_FLYER):
-            j, iq = joints[inner], idx_q[joints[inner]]
-            rot_joint = np.moveaxis(_quaternion_to_rotation(q[:, iq + 3 : iq + 7]), 0, -1)
-            rot[j] = np.einsum("abn,bcn->acn", rot_in[inner], rot_joint)
-            pos[j] = pos_in[inner] + np.einsum("abn,bn->an", rot_in[inner], q_t[iq : iq + 3])
+            col_i, col_c = rot_in[sel, :, i, :], rot_in[sel, :, c, :]
+            if every:
+                rot[:, :, axis, :] = rot_in[:, :, axis, :]
+                rot[:, :, i, :] = cos * col_i + sin * col_c
+                rot[:, :, c, :] = cos * col_c - sin * col_i
+            else:
+                rot[group, :, axis, :] = rot_in[group, :, axis, :]
+                rot[group, :, i, :] = cos * col_i + sin * col_c
+                rot[group, :, c, :] = cos * col_c - sin * col_i
+        for g, kind in enumerate(kinds):
+            if kind == _FREE_FLYER:
+                iq = idx_q[joints[g]]
+                rot_joint = np.moveaxis(_quaternion_to_rotation(q[:, iq + 3 : iq + 7]), 0, -1)
+                rot[g] = np.einsum("abn,bcn->acn", rot_in[g], rot_joint)
+                pos[g] = pos[g] + np.einsum("abn,bn->an", rot_in[g], q_t[iq : iq + 3])
+        rots.append(rot)
+        poss.append(pos)
 
     frames = [model.frames[leg.foot_frame_id] for leg in robot.legs]
-    foot_parent = np.array([frame.parentJoint for frame in frames])
+    foot_joint = [frame.parentJoint for frame in frames]
     foot_offset = np.array([frame.placement.translation for frame in frames])
-    feet = pos[foot_parent] + np.einsum("labn,lb->lan", rot[foot_parent], foot_offset)
+    feet = np.empty((n_legs, 3, n))
+    for leg_index, j in enumerate(foot_joint):
+        rot, pos = rots[depth[j] - 1][slot[j]], poss[depth[j] - 1][slot[j]]
+        feet[leg_index] = pos + np.einsum("abn,b->an", rot, foot_offset[leg_index])
 
-    jac = np.zeros((n, robot.n_legs, 3, model.nv))
-    pair_legs, pair_joints = [], []
-    for leg_index, parent in enumerate(foot_parent):
-        for j in model.supports[int(parent)]:
-            if j == 0:
-                continue
-            if code[j] == _FREE_FLYER:
-                iv = model.idx_vs[j]
-                lever = feet[leg_index] - pos[j]  # (3, N)
-                jac[:, leg_index, :, iv : iv + 3] = np.moveaxis(rot[j], -1, 0)
-                # column c of -skew(lever) R is R[:, c] × lever
-                angular = _cross(np.moveaxis(rot[j], 1, 0), lever[None])  # (c, 3, N)
-                jac[:, leg_index, :, iv + 3 : iv + 6] = np.transpose(angular, (2, 1, 0))
+    # foot Jacobians, one depth at a time: the joint of that depth on each leg's path
+    jac = np.zeros((n, n_legs, 3, nv))
+    chains = [list(model.supports[int(j)])[1:] for j in foot_joint]
+    for d in range(len(levels)):
+        legs = [i for i, chain in enumerate(chains) if len(chain) > d]
+        if not legs:
+            continue
+        on_path = [chains[i][d] for i in legs]
+        where = [slot[j] for j in on_path]
+        rot, pos = _gather(rots[d], where), _gather(poss[d], where)  # (l, 3, 3, N), (l, 3, N)
+        lever = feet[legs] - pos  # (l, 3, N)
+        revolute = [g for g, j in enumerate(on_path) if code[j] != _FREE_FLYER]
+        for j in sorted({j for j in on_path if code[j] == _FREE_FLYER}):
+            carried = [g for g, jj in enumerate(on_path) if jj == j]  # the legs it carries
+            rows = [legs[g] for g in carried]
+            sel = (
+                slice(rows[0], rows[-1] + 1) if rows == list(range(rows[0], rows[-1] + 1)) else rows
+            )
+            iv, rot_j = idx_v[j], rots[d][slot[j]]
+            jac[:, sel, :, iv : iv + 3] = np.ascontiguousarray(np.moveaxis(rot_j, -1, 0))[:, None]
+            # column c of -skew(lever) R is R[:, c] × lever
+            angular = _cross(
+                np.moveaxis(rot_j, 1, 0)[:, None], lever[carried][None]
+            )  # (c, l, 3, N)
+            jac[:, sel, :, iv + 3 : iv + 6] = np.transpose(angular, (3, 1, 2, 0))
+        if revolute:
+            axes = [code[on_path[g]] for g in revolute]
+            picked = (
+                rot if rot.shape[0] == len(legs) else np.broadcast_to(rot, (len(legs), 3, 3, n))
+            )
+            if len(revolute) == len(legs) and len(set(axes)) == 1:
+                axis_world = picked[:, :, axes[0], :]  # (l, 3, N)
+                columns = _cross(axis_world, lever)
             else:
-                pair_legs.append(leg_index)
-                pair_joints.append(j)
-    if pair_joints:
-        legs_idx, joints_idx = np.array(pair_legs), np.array(pair_joints)
-        axis_world = rot[joints_idx, :, code[joints_idx], :]  # (P, 3, N)
-        columns = _cross(axis_world, feet[legs_idx] - pos[joints_idx])
-        jac[:, legs_idx, :, np.array(model.idx_vs)[joints_idx]] = columns.transpose(0, 2, 1)
+                axis_world = picked[revolute, :, axes, :]
+                columns = _cross(axis_world, lever[revolute])
+            rows = [legs[g] for g in revolute]
+            cols = [idx_v[on_path[g]] for g in revolute]
+            jac[:, rows, :, cols] = columns.transpose(0, 2, 1)
 
-    masses = np.array([model.inertias[j].mass for j in range(1, nj)])
-    levers = np.array([model.inertias[j].lever for j in range(1, nj)])
-    com_links = pos[1:] + np.einsum("jabn,jb->jan", rot[1:], levers)  # (nj - 1, 3, N)
-    com = np.einsum("j,jan->an", masses, com_links) / masses.sum()
-    return jac, np.ascontiguousarray(feet.transpose(2, 0, 1)), np.ascontiguousarray(com.T)
+    # centre of mass, then the subtrees' masses and first moments (deepest depth first)
+    masses = [np.array([model.inertias[j].mass for j in joints]) for joints in levels]
+    moments = []
+    for d, joints in enumerate(levels):
+        levers = np.array([model.inertias[j].lever for j in joints])
+        com_links = poss[d] + np.einsum("kabn,kb->kan", rots[d], levers)
+        moments.append(masses[d][:, None, None] * com_links)
+    total = sum(float(m.sum()) for m in masses)
+    com = sum(moment.sum(axis=0) for moment in moments) / total
+    sub_mass = [m.copy() for m in masses]
+    for d in range(len(levels) - 1, 0, -1):
+        up = [slot[parents[j]] for j in levels[d]]
+        if up == list(range(len(levels[d - 1]))):
+            moments[d - 1] = moments[d - 1] + moments[d]
+            sub_mass[d - 1] = sub_mass[d - 1] + sub_mass[d]
+        else:
+            moments[d - 1] = moments[d - 1].copy()
+            np.add.at(moments[d - 1], up, moments[d])
+            np.add.at(sub_mass[d - 1], up, sub_mass[d])
+    gravity = np.empty((n, nv))
+    for d, joints in enumerate(levels):
+        arm = moments[d] - sub_mass[d][:, None, None] * poss[d]  # (k, 3, N)
+        # (s_j - m_j o_j) × g
+        torque = np.stack(
+            [
+                arm[:, 1] * g_world[2] - arm[:, 2] * g_world[1],
+                arm[:, 2] * g_world[0] - arm[:, 0] * g_world[2],
+                arm[:, 0] * g_world[1] - arm[:, 1] * g_world[0],
+            ],
+            axis=1,
+        )
+        for g, j in enumerate(joints):
+            iv = idx_v[j]
+            if code[j] == _FREE_FLYER:
+                rot_j = rots[d][g]
+                gravity[:, iv : iv + 3] = -sub_mass[d][g] * np.einsum("abn,a->nb", rot_j, g_world)
+                gravity[:, iv + 3 : iv + 6] = -np.einsum("abn,an->nb", rot_j, torque[g])
+        revolute = [g for g, j in enumerate(joints) if code[j] != _FREE_FLYER]
+        if revolute:
+            axes = [code[joints[g]] for g in revolute]
+            axis_world = rots[d][revolute, :, axes, :]  # (r, 3, N)
+            values = -np.sum(axis_world * torque[revolute], axis=1)  # (r, N)
+            gravity[:, [idx_v[joints[g]] for g in revolute]] = values.T
+    return jac, np.ascontiguousarray(feet.transpose(2, 0, 1)), np.ascontiguousarray(com.T), gravity
 
 
-def _kinematics_loop(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Foot Jacobians, foot positions and centre of mass, one Pinocchio pass per sample."""
+def _kinematics_loop(
+    robot: Robot, q: np.ndarray, *, gravity: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """Foot Jacobians, foot positions, centre of mass (and G), one Pinocchio pass per sample."""
     model = robot.model
     data = model.createData()
     n = q.shape[0]
     jac = np.empty((n, robot.n_legs, 3, model.nv))
     feet = np.empty((n, robot.n_legs, 3))
     com = np.empty((n, 3))
+    generalized_gravity = np.empty((n, model.nv)) if gravity else None
     frames = [leg.foot_frame_id for leg in robot.legs]
     for k in range(n):
         pin.computeJointJacobians(model, data, q[k])
@@ -406,7 +593,9 @@ def _kinematics_loop(robot: Robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarra
             ]
             feet[k, leg_index] = data.oMf[frame].translation
         com[k] = pin.centerOfMass(model, data, q[k], False)
-    return jac, feet, com
+        if generalized_gravity is not None:
+            generalized_gravity[k] = pin.computeGeneralizedGravity(model, data, q[k])
+    return jac, feet, com, generalized_gravity
 
 
 # --------------------------------------------------------------------------- reference
@@ -448,8 +637,10 @@ def compute_dynamics_terms(
         method: ``"fast"`` (batched RNEA, vectorised kinematics) or ``"reference"`` (CRBA,
             generalized gravity, nonlinear effects and frame Jacobians sample by sample).
         n_threads: threads of the batched RNEA of the fast method; 1 runs a plain loop (so
-            do batches of fewer than 22 states, and Pinocchio builds without
-            ``rneaInParallel``). On cores shared with other busy processes, 1 can be faster.
+            do batches of fewer than 24 states, and Pinocchio builds without
+            ``rneaInParallel``). Batches of at most :data:`LOOP_MAX_SAMPLES` states are
+            computed state by state. On cores shared with other busy processes, 1 can be
+            faster.
 
     Returns:
         The :class:`DynamicsTerms`, N samples (N = 1 for a single state).
@@ -466,25 +657,33 @@ def compute_dynamics_terms(
         raise InputError(f"n_threads must be a positive integer, got {n_threads!r}")
     q_arr, v_arr, a_arr = check_states(robot, q, v, a)
     model = robot.model
-    codes = _kinematic_tree(model) if method == "fast" else None
+    n = q_arr.shape[0]
+    codes = _kinematic_tree(model) if method == "fast" and n > LOOP_MAX_SAMPLES else None
     try:  # the Pinocchio calls
         if method == "reference":
             inertial, nonlinear, gravity, rnea = _inverse_dynamics_reference(
                 model, q_arr, v_arr, a_arr
             )
-        else:
-            inertial, nonlinear, gravity, rnea = _inverse_dynamics_fast(
-                model, q_arr, v_arr, a_arr, int(n_threads)
+            jac, feet, com, _ = _kinematics_loop(robot, q_arr)
+        elif n <= LOOP_MAX_SAMPLES:
+            inertial, nonlinear, gravity, rnea, jac, feet, com = _terms_loop(
+                robot, q_arr, v_arr, a_arr
             )
-        if codes is None:
-            jac, feet, com = _kinematics_loop(robot, q_arr)
+        else:
+            rnea, no_acc = _inverse_dynamics_pair(model, q_arr, v_arr, a_arr, int(n_threads))
+            if codes is None:
+                jac, feet, com, loop_gravity = _kinematics_loop(robot, q_arr, gravity=True)
+                gravity = np.asarray(loop_gravity)
     except (RuntimeError, ValueError, TypeError) as exc:
         raise ModelError(
             f"Pinocchio failed computing the dynamics terms of {model.name!r} "
             f"({method} method): {exc}"
         ) from exc
     if codes is not None:
-        jac, feet, com = _kinematics_vectorised(robot, q_arr, codes)
+        jac, feet, com, gravity = _kinematics_vectorised(robot, q_arr, codes)
+    if method == "fast" and n > LOOP_MAX_SAMPLES:
+        inertial = rnea - no_acc
+        nonlinear = no_acc - gravity
     return DynamicsTerms(
         inertial=inertial,
         nonlinear_h=nonlinear,
@@ -499,6 +698,7 @@ def compute_dynamics_terms(
 
 __all__ = [
     "DEFAULT_THREADS",
+    "LOOP_MAX_SAMPLES",
     "METHODS",
     "QUATERNION_NORM_TOL",
     "DynamicsTerms",

@@ -13,25 +13,35 @@ body's world velocity.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from hexdyn.errors import InputError, ParameterError
 from hexdyn.gait import GaitPattern, gait_by_name
-from hexdyn.kinematics import DHLeg, leg_kinematics
+from hexdyn.kinematics import LegKinematics, leg_kinematics
 from hexdyn.model.robot import Robot
 from hexdyn.stance import nominal_feet_body
 from hexdyn.trajectory import (
+    SUPPORT_MODES,
     BodyMotion,
     BodyTrajectory,
     SupportTrajectory,
     SwingParams,
     body_profile_for_gait,
+    fit_polynomial,
+    paired_poly_states,
     plan_support,
     plan_swing,
+    quintic_through,
     sample_times,
 )
+from hexdyn.trajectory._legs import inverse_jacobians, leg_axes
+from hexdyn.trajectory.swing import middle_joint_velocities, swing_middle_points
+
+#: Planning methods of :func:`plan_motion`.
+PLAN_METHODS = ("fast", "reference")
 
 
 @dataclass(frozen=True)
@@ -131,7 +141,8 @@ def plan_motion(
     rate_hz: float = 100.0,
     cycles: int = 1,
     plan: GaitPlan | None = None,
-    kinematics: tuple[DHLeg, ...] | None = None,
+    kinematics: tuple[LegKinematics, ...] | None = None,
+    method: str = "fast",
 ) -> Motion:
     """Plan the robot's motion over whole gait cycles.
 
@@ -141,7 +152,14 @@ def plan_motion(
         rate_hz: sampling rate, Hz, > 0.
         cycles: number of gait cycles, >= 1.
         plan: walking options; the paper's by default.
-        kinematics: per-leg kinematics (default ``leg_kinematics(robot)``).
+        kinematics: per-leg kinematics (default ``leg_kinematics(robot)``): closed-form DH or
+            numeric legs, used only through their common interface (``ik``, ``fk_body``,
+            ``jacobian``, ``jdot_qdot``, ``body_to_leg``, ``leg_to_body``,
+            ``hip_rotation_body``, ``leg``), vectorised over (..., 3) arrays.
+        method: ``"fast"`` (every leg's supports and swings planned together, a few
+            vectorised kinematics calls per leg) or ``"reference"`` (one support or swing
+            phase at a time through :func:`~hexdyn.trajectory.plan_support` and
+            :func:`~hexdyn.trajectory.plan_swing`); the two agree to rounding.
 
     Returns:
         The :class:`Motion`, sampled at ``t = k / rate_hz`` for ``k = 0 .. cycles T rate_hz - 1``
@@ -151,12 +169,19 @@ def plan_motion(
         UnreachableTarget: a foothold or swing point is out of a leg's reach (names the leg and
             the time).
         JointLimitError, GaitError, ParameterError, InputError: bad options.
+        TrajectoryError: a foot Jacobian is singular where a velocity must be mapped.
     """
     plan = plan or GaitPlan()
+    if method not in PLAN_METHODS:
+        raise InputError(f"unknown planning method {method!r}; valid: {', '.join(PLAN_METHODS)}")
     if not robot.floating_base:
         raise InputError("plan_motion needs a floating-base robot: load_robot(floating_base=True)")
     if not (isinstance(cycles, (int, np.integer)) and cycles >= 1):
         raise ParameterError("cycles", cycles, f"cycles must be a whole number >= 1, got {cycles}")
+    if plan.support_mode not in SUPPORT_MODES:
+        raise InputError(
+            f"unknown support mode {plan.support_mode!r}; valid: {', '.join(SUPPORT_MODES)}"
+        )
     pattern = resolve_gait(gait, robot.n_legs)
     kins = kinematics or leg_kinematics(robot)
     period = plan.cycle_time_s
@@ -180,29 +205,97 @@ def plan_motion(
     v[:, :3] = body.velocity_world
     a[:, :3] = body.acceleration_world
     phase = pattern.leg_phase(t, period)
-    contact = phase.in_support
-    feet = np.zeros((n, robot.n_legs, 3))
-    q_jump = np.zeros(robot.n_legs)
-    v_jump = np.zeros(robot.n_legs)
-    residual = np.zeros(robot.n_legs)
-    support_time = pattern.support_duration_s(period)
-    swing_time = pattern.swing_duration_s(period)
     stroke = np.array([plan.stroke_m / 2.0, 0.0, 0.0])
     nominal_body = nominal_feet_body(robot, plan)
+    # half a stroke ahead of the nominal foot, leg frame
+    touch_legs = [kin.body_to_leg(nominal_body[i] + stroke) for i, kin in enumerate(kins)]
+    schedule = _Schedule(
+        t=t,
+        contact=phase.in_support,
+        # start of each sample's phase (touchdown in support, lift-off in swing), s
+        start=np.round(t[:, None] - phase.time_in_phase_s, 9),
+        support_time=pattern.support_duration_s(period),
+        swing_time=pattern.swing_duration_s(period),
+    )
+    planner = _plan_legs_reference if method == "reference" else _plan_legs_fast
+    legs, feet, q_jump, v_jump, residual = planner(
+        kins, touch_legs, schedule, body_motion, body, plan
+    )
+    for kin, (joints_q, joints_v, joints_a) in zip(kins, legs, strict=True):
+        q[:, list(kin.leg.idx_q)] = joints_q
+        v[:, list(kin.leg.idx_v)] = joints_v
+        a[:, list(kin.leg.idx_v)] = joints_a
 
+    return Motion(
+        t=t,
+        q=q,
+        v=v,
+        a=a,
+        contact=schedule.contact,
+        foot_targets_world=feet,
+        body=body,
+        gait=pattern,
+        plan=plan,
+        continuity={"q_jump_rad": q_jump, "v_jump_rad_s": v_jump},
+        support_fit_residual_rad=residual,
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class _Schedule:
+    """When each leg supports and swings, sample by sample.
+
+    Attributes:
+        t: (N,) sample times, s.
+        contact: (N, n_legs) bool, True in support.
+        start: (N, n_legs) start of the phase each sample is in, s (rounded to 1e-9 s).
+        support_time: support duration, s.
+        swing_time: swing duration, s.
+    """
+
+    t: np.ndarray
+    contact: np.ndarray
+    start: np.ndarray
+    support_time: float
+    swing_time: float
+
+
+# (q, v, a) of one leg's joints, each (N, 3); foot targets (N, n_legs, 3); jumps and residuals
+_LegPlans = tuple[
+    list[tuple[np.ndarray, np.ndarray, np.ndarray]], np.ndarray, np.ndarray, np.ndarray, np.ndarray
+]
+
+
+# --------------------------------------------------------------------------- reference planner
+def _plan_legs_reference(
+    kins: Sequence[LegKinematics],
+    touch_legs: Sequence[np.ndarray],
+    schedule: _Schedule,
+    body_motion: BodyMotion,
+    body: BodyTrajectory,
+    plan: GaitPlan,
+) -> _LegPlans:
+    """Every leg, one support or swing phase at a time (the straightforward planner)."""
+    t, contact = schedule.t, schedule.contact
+    n, n_legs = contact.shape
+    support_time, swing_time = schedule.support_time, schedule.swing_time
+    feet = np.zeros((n, n_legs, 3))
+    q_jump = np.zeros(n_legs)
+    v_jump = np.zeros(n_legs)
+    residual = np.zeros(n_legs)
+    legs = []
     for i, kin in enumerate(kins):
-        leg = kin.leg
-        # half a stroke ahead of the nominal foot, leg frame
-        touch_leg = kin.body_to_leg(nominal_body[i] + stroke)
+        touch_leg = touch_legs[i]
+        leg_q, leg_v, leg_a = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
 
         def foothold_world(
-            touchdown_s: float, kin: DHLeg = kin, touch_leg: np.ndarray = touch_leg
+            touchdown_s: float, kin: LegKinematics = kin, touch_leg: np.ndarray = touch_leg
         ) -> np.ndarray:
             body_at = body_motion.at(np.array([touchdown_s])).position_world[0]
             return body_at + kin.leg_to_body(touch_leg)
 
         def support_piece(
-            times: np.ndarray | list[float], touchdown_s: float, kin: DHLeg = kin
+            times: np.ndarray | list[float], touchdown_s: float, kin: LegKinematics = kin
         ) -> SupportTrajectory:
             return plan_support(
                 kin,
@@ -217,7 +310,7 @@ def plan_motion(
                 branch=plan.branch,
             )
 
-        start = np.round(t - phase.time_in_phase_s[:, i], 9)  # start of each sample's phase
+        start = schedule.start[:, i]
         for t0 in np.unique(start):
             rows = np.flatnonzero(start == t0)
             if contact[rows[0], i]:
@@ -251,20 +344,235 @@ def plan_motion(
                 jumps_v = np.abs(swing.qd[-2:] - np.vstack([before.qd, after.qd]))
                 q_jump[i] = max(q_jump[i], float(jumps_q.max()))
                 v_jump[i] = max(v_jump[i], float(jumps_v.max()))
-            q[np.ix_(rows, leg.idx_q)] = joints_q
-            v[np.ix_(rows, leg.idx_v)] = joints_v
-            a[np.ix_(rows, leg.idx_v)] = joints_a
+            leg_q[rows], leg_v[rows], leg_a[rows] = joints_q, joints_v, joints_a
+        legs.append((leg_q, leg_v, leg_a))
+    return legs, feet, q_jump, v_jump, residual
 
-    return Motion(
-        t=t,
-        q=q,
-        v=v,
-        a=a,
-        contact=contact,
-        foot_targets_world=feet,
-        body=body,
-        gait=pattern,
-        plan=plan,
-        continuity={"q_jump_rad": q_jump, "v_jump_rad_s": v_jump},
-        support_fit_residual_rad=residual,
+
+# --------------------------------------------------------------------------- fast planner
+@dataclass(eq=False)
+class _LegPhases:
+    """One leg's phases in the sampled window and the support states its swings join.
+
+    Attributes:
+        sup: (n_sup,) indices of the support samples.
+        swg: (n_swg,) indices of the swing samples.
+        sup_phase: (n_sup,) index into ``touchdowns`` of each support sample's phase.
+        lifts: (n_swings,) lift-off instants of the sampled swings, s.
+        swing_of: (n_swg,) index into ``lifts`` of each swing sample's swing.
+        touchdowns: (m,) touchdowns of every support phase needed, s: the sampled ones, then
+            the one ending at each lift-off, then the one starting at each swing's touchdown.
+    """
+
+    sup: np.ndarray
+    swg: np.ndarray
+    sup_phase: np.ndarray
+    lifts: np.ndarray
+    swing_of: np.ndarray
+    touchdowns: np.ndarray
+
+    @property
+    def n_swings(self) -> int:
+        return int(self.lifts.shape[0])
+
+
+def _leg_phases(schedule: _Schedule, i: int) -> _LegPhases:
+    start, down = schedule.start[:, i], schedule.contact[:, i]
+    sup, swg = np.flatnonzero(down), np.flatnonzero(~down)
+    sampled, sup_phase = np.unique(start[sup], return_inverse=True)
+    lifts, swing_of = np.unique(start[swg], return_inverse=True)
+    touchdowns = np.concatenate(
+        [sampled, lifts - schedule.support_time, lifts + schedule.swing_time]
     )
+    return _LegPhases(sup, swg, sup_phase.ravel(), lifts, swing_of.ravel(), touchdowns)
+
+
+def _apply(matrices: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """``matrices @ vectors`` row by row: (N, 3, 3) and (N, 3) to (N, 3)."""
+    return np.einsum("nij,nj->ni", matrices, vectors)
+
+
+def _plan_legs_fast(
+    kins: Sequence[LegKinematics],
+    touch_legs: Sequence[np.ndarray],
+    schedule: _Schedule,
+    body_motion: BodyMotion,
+    body: BodyTrajectory,
+    plan: GaitPlan,
+) -> _LegPlans:
+    """Every leg's supports and swings together: a few vectorised kinematics calls per leg.
+
+    Per leg: one inverse-kinematics call (support samples, or the paper mode's fit points,
+    and every swing's lift-off, middle and touchdown), one Jacobian call, and in exact mode one
+    ``jdot_qdot`` call; the body is evaluated once for every extra instant of every leg, and
+    the swing quintics of all legs are solved and evaluated in one call each.
+    """
+    t, contact = schedule.t, schedule.contact
+    n, n_legs = contact.shape
+    support_time, swing_time = schedule.support_time, schedule.swing_time
+    paper = plan.support_mode == "paper"
+    swing_params = plan.swing
+    t_mid = swing_params.middle_fraction * swing_time
+    # the paper mode's fit instants after each touchdown, s
+    fit_tau = np.linspace(0.0, support_time, int(plan.support_fit_points) if paper else 0)
+    phases = [_leg_phases(schedule, i) for i in range(n_legs)]
+
+    # the body at every extra instant: touchdowns, lift-offs and touchdowns of swings, fit points
+    extra = []
+    for ph in phases:
+        extra += [ph.touchdowns, ph.lifts, ph.lifts + swing_time]
+        if paper:
+            extra.append((ph.touchdowns[:, None] + fit_tau).ravel())
+    sizes = [len(x) for x in extra]
+    body_extra = body_motion.at(np.concatenate(extra))
+    offsets = np.cumsum([0, *sizes])
+    per_leg = 4 if paper else 3
+
+    def body_slice(k: int, field: str) -> np.ndarray:
+        return getattr(body_extra, field)[offsets[k] : offsets[k + 1]]
+
+    feet = np.zeros((n, n_legs, 3))
+    q_jump = np.zeros(n_legs)
+    v_jump = np.zeros(n_legs)
+    residual = np.zeros(n_legs)
+    legs = []
+    ends = []  # per leg: the support states the swings join (q, qd at lift-off and touchdown)
+    boundary = []  # per leg: the swing quintic's conditions
+    for i, (kin, ph) in enumerate(zip(kins, phases, strict=True)):
+        rotation = np.asarray(kin.hip_rotation_body, dtype=float)
+        foothold = body_slice(per_leg * i, "position_world") + kin.leg_to_body(touch_legs[i])
+        n_sampled = len(ph.touchdowns) - 2 * ph.n_swings
+        hold_before = foothold[n_sampled : n_sampled + ph.n_swings]
+        hold_after = foothold[n_sampled + ph.n_swings :]
+        at_lift = body_slice(per_leg * i + 1, "position_world")
+        at_touch = body_slice(per_leg * i + 2, "position_world")
+        v_lift = -body_slice(per_leg * i + 1, "velocity_world") @ rotation
+        v_touch = -body_slice(per_leg * i + 2, "velocity_world") @ rotation
+        p0 = kin.body_to_leg(hold_before - at_lift)
+        p1 = kin.body_to_leg(hold_after - at_touch)
+        up, outward = leg_axes(kin)
+        p_mid = swing_middle_points(
+            p0,
+            p1,
+            step_height_m=swing_params.step_height_m,
+            lateral_offset_m=swing_params.lateral_offset_m,
+            up_leg=up,
+            outward_leg=outward,
+        )
+        t_sup = t[ph.sup]
+        lifts, touches = ph.lifts, ph.lifts + swing_time
+        swing_points = np.concatenate([p0, p_mid, p1])
+        swing_times = np.concatenate([lifts, lifts + t_mid, touches])
+        if paper:
+            # the paper mode's fit points of every support phase, then the swings' points
+            m = len(ph.touchdowns)
+            fit_t = (ph.touchdowns[:, None] + fit_tau).ravel()
+            fit_body = body_slice(per_leg * i + 3, "position_world")
+            support_points = kin.body_to_leg(np.repeat(foothold, len(fit_tau), axis=0) - fit_body)
+            support_times = fit_t
+        else:
+            support_points = kin.body_to_leg(foothold[ph.sup_phase] - body.position_world[ph.sup])
+            support_points = np.concatenate([support_points, p0, p1])
+            support_times = np.concatenate([t_sup, lifts, touches])
+        n_support = len(support_points)
+        if plan.branch == swing_params.branch:
+            joints = kin.ik(
+                np.concatenate([support_points, swing_points]),
+                plan.branch,
+                time_s=np.concatenate([support_times, swing_times]),
+            )
+            q_support, q_swing = joints[:n_support], joints[n_support:]
+        else:
+            q_support = kin.ik(support_points, plan.branch, time_s=support_times)
+            q_swing = kin.ik(swing_points, swing_params.branch, time_s=swing_times)
+        k = ph.n_swings
+        q0, q_mid, q1 = q_swing[:k], q_swing[k : 2 * k], q_swing[2 * k :]
+
+        # inverse Jacobians where a foot velocity becomes joint velocities
+        cartesian = swing_params.middle_velocity == "cartesian"
+        at = [q0, q1, q_mid] if cartesian else [q0, q1]
+        when = [lifts, touches, lifts + t_mid] if cartesian else [lifts, touches]
+        if not paper:
+            at = [q_support, *at]
+            when = [support_times, *when]
+        inverse = inverse_jacobians(kin, np.concatenate(at), np.concatenate(when))
+        inv_support = inverse[: 0 if paper else n_support]
+        inv_swing = inverse[0 if paper else n_support :]
+        qd0 = _apply(inv_swing[:k], v_lift)
+        qd1 = _apply(inv_swing[k : 2 * k], v_touch)
+        inv_mid = inv_swing[2 * k :]
+
+        def mid_joint_velocity(foot_velocity: np.ndarray, inv: np.ndarray = inv_mid) -> np.ndarray:
+            return _apply(inv, foot_velocity)
+
+        qd_mid = middle_joint_velocities(kin, swing_params, p1 - p0, swing_time, mid_joint_velocity)
+        boundary.append((q0, qd0, q_mid, qd_mid, q1, qd1))
+
+        if paper:
+            q_fit = q_support.reshape(m, len(fit_tau), 3)
+            fit = fit_polynomial(fit_tau, np.moveaxis(q_fit, 1, 0), int(plan.support_fit_degree))
+            if n_sampled:
+                residual[i] = float(np.max(np.abs(fit.residuals[:, :n_sampled])))
+            support = paired_poly_states(
+                fit.coeffs[ph.sup_phase], t_sup - ph.touchdowns[ph.sup_phase]
+            )
+            joints_q, joints_v, joints_a = support
+            before = paired_poly_states(
+                fit.coeffs[n_sampled : n_sampled + k], lifts - (lifts - support_time)
+            )
+            after = paired_poly_states(fit.coeffs[n_sampled + k :], np.zeros(k))
+            ends.append((before.position, before.velocity, after.position, after.velocity))
+        else:
+            n_sup = len(ph.sup)
+            joints_q = q_support[:n_sup]
+            v_support = -body.velocity_world[ph.sup] @ rotation
+            a_support = -body.acceleration_world[ph.sup] @ rotation
+            joints_v = _apply(inv_support[:n_sup], v_support)
+            joints_a = _apply(inv_support[:n_sup], a_support - kin.jdot_qdot(joints_q, joints_v))
+            # the support states at the swings' ends: the same points as q0 and q1, mapped
+            # with the support's IK branch
+            q_before = q_support[n_sup : n_sup + k]
+            q_after = q_support[n_sup + k :]
+            qd_before = _apply(inv_support[n_sup : n_sup + k], v_lift)
+            qd_after = _apply(inv_support[n_sup + k :], v_touch)
+            ends.append((q_before, qd_before, q_after, qd_after))
+        leg_q, leg_v, leg_a = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+        leg_q[ph.sup], leg_v[ph.sup], leg_a[ph.sup] = joints_q, joints_v, joints_a
+        feet[ph.sup, i] = foothold[ph.sup_phase]
+        legs.append((leg_q, leg_v, leg_a))
+
+    # every swing of every leg: one quintic solve, one evaluation
+    swings = [np.concatenate(parts) for parts in zip(*boundary, strict=True)]
+    q0, qd0, q_mid, qd_mid, q1, qd1 = swings
+    if len(q0):
+        coeffs = quintic_through(0.0, q0, qd0, t_mid, q_mid, qd_mid, swing_time, q1, qd1)
+    else:  # no sample in swing
+        coeffs = np.zeros((0, 3, 6))
+    first = np.cumsum([0] + [ph.n_swings for ph in phases])
+    which = np.concatenate([first[i] + ph.swing_of for i, ph in enumerate(phases)])
+    tau = np.concatenate([t[ph.swg] - ph.lifts[ph.swing_of] for ph in phases])
+    states = paired_poly_states(coeffs[which], np.clip(tau, 0.0, swing_time))
+    n_all = len(coeffs)
+    joins = paired_poly_states(
+        np.concatenate([coeffs, coeffs]),
+        np.concatenate([np.zeros(n_all), np.full(n_all, swing_time)]),
+    )
+    row = 0
+    for i, (kin, ph) in enumerate(zip(kins, phases, strict=True)):
+        rows = slice(row, row + len(ph.swg))
+        row += len(ph.swg)
+        leg_q, leg_v, leg_a = legs[i]
+        leg_q[ph.swg], leg_v[ph.swg], leg_a[ph.swg] = (
+            states.position[rows],
+            states.velocity[rows],
+            states.acceleration[rows],
+        )
+        feet[ph.swg, i] = body.position_world[ph.swg] + kin.fk_body(states.position[rows])
+        if ph.n_swings:
+            mine = np.r_[first[i] : first[i + 1], n_all + first[i] : n_all + first[i + 1]]
+            q_before, qd_before, q_after, qd_after = ends[i]
+            jumps_q = np.abs(joins.position[mine] - np.concatenate([q_before, q_after]))
+            jumps_v = np.abs(joins.velocity[mine] - np.concatenate([qd_before, qd_after]))
+            q_jump[i] = float(jumps_q.max())
+            v_jump[i] = float(jumps_v.max())
+    return legs, feet, q_jump, v_jump, residual

@@ -10,7 +10,7 @@ from hexdyn.errors import InputError, TrajectoryError
 from hexdyn.trajectory._checks import finite_array
 
 if TYPE_CHECKING:
-    from hexdyn.kinematics import DHLeg
+    from hexdyn.kinematics import LegKinematics
 
 
 def point3(name: str, value: object) -> np.ndarray:
@@ -20,12 +20,19 @@ def point3(name: str, value: object) -> np.ndarray:
     return arr
 
 
-def mirror_sign(kin: DHLeg) -> float:
-    """+1 for a leg whose angles are the paper's left-leg angles, -1 for a mirrored leg."""
-    return 1.0 if np.sin(kin.alpha_rad[0]) >= 0.0 else -1.0
+def mirror_sign(kin: LegKinematics) -> float:
+    """+1 for a leg whose angles are the paper's left-leg angles, -1 for a mirrored leg.
+
+    A DH leg is mirrored when its first twist is negative; a leg without DH parameters (numeric
+    kinematics) when it is on the right side.
+    """
+    alpha = getattr(kin, "alpha_rad", None)
+    if alpha is None:
+        return -1.0 if getattr(kin.leg, "side", None) == "right" else 1.0
+    return 1.0 if np.sin(alpha[0]) >= 0.0 else -1.0
 
 
-def leg_axes(kin: DHLeg) -> tuple[np.ndarray, np.ndarray]:
+def leg_axes(kin: LegKinematics) -> tuple[np.ndarray, np.ndarray]:
     """The body's up axis and the leg's outward axis (body +y on the left), in the leg frame."""
     rotation = np.asarray(kin.hip_rotation_body, dtype=float)
     up = np.array([0.0, 0.0, 1.0]) @ rotation
@@ -43,17 +50,82 @@ def leg_axes(kin: DHLeg) -> tuple[np.ndarray, np.ndarray]:
     return up, outward
 
 
-def solve_jacobian(kin: DHLeg, q: np.ndarray, rhs: np.ndarray, t: np.ndarray | None) -> np.ndarray:
+#: A foot Jacobian whose 2-norm condition number exceeds this counts as singular.
+SINGULAR_CONDITION = 1e8
+
+
+def _raise_singular(
+    kin: LegKinematics, q: np.ndarray, cond: np.ndarray, bad: np.ndarray, t: np.ndarray | None
+) -> None:
+    i = int(np.flatnonzero(bad)[0])
+    when = f" at t = {t[i]:.4f} s" if t is not None else ""
+    raise TrajectoryError(
+        f"leg {kin.leg.number}: the foot Jacobian is singular{when} (condition number "
+        f"{cond[i]:.3g}, q = {np.degrees(q[i]).round(3).tolist()} deg); the leg is stretched "
+        "or folded: move the footholds inwards or change the body height"
+    )
+
+
+def inverse_jacobians(kin: LegKinematics, q: np.ndarray, t: np.ndarray | None) -> np.ndarray:
+    """Inverses of the foot Jacobians ``J(q)^-1``, (N, 3, 3), leg frame, rad/m.
+
+    The same singularity rule as :func:`solve_jacobian` (condition number above
+    :data:`SINGULAR_CONDITION`), checked without a singular value decomposition of every
+    sample: the Frobenius condition number ``||J|| ||J^-1||`` bounds the 2-norm one from above,
+    so only samples above the limit by that bound are decomposed.
+
+    Args:
+        kin: the leg's kinematics.
+        q: (N, 3) joint angles, rad.
+        t: (N,) sample times named in the error, s, or None.
+
+    Raises:
+        TrajectoryError: a Jacobian is singular (names the leg, the time and the angles).
+    """
+    jac = kin.jacobian(q)
+    inverse = _inverse_3x3(jac)
+    with np.errstate(invalid="ignore", over="ignore"):
+        bound = np.sqrt(np.sum(jac * jac, axis=(-2, -1)) * np.sum(inverse * inverse, axis=(-2, -1)))
+    suspect = ~(bound <= SINGULAR_CONDITION)
+    if np.any(suspect):
+        cond = np.ones(bound.shape)
+        cond[suspect] = np.linalg.cond(jac[suspect])
+        bad = ~np.isfinite(cond) | (cond > SINGULAR_CONDITION)
+        if np.any(bad):
+            _raise_singular(kin, q, cond, bad, t)
+        inverse[suspect] = np.linalg.inv(jac[suspect])
+    return inverse
+
+
+def _inverse_3x3(m: np.ndarray) -> np.ndarray:
+    """Inverses (N, 3, 3) of 3x3 matrices by their adjugates.
+
+    A singular matrix gives inf or NaN entries (no exception).
+    """
+    a, b, c = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
+    d, e, f = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
+    g, h, i = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
+    cof_a, cof_b, cof_c = e * i - f * h, f * g - d * i, d * h - e * g
+    det = a * cof_a + b * cof_b + c * cof_c
+    adj = np.empty_like(m)
+    adj[..., 0, 0], adj[..., 1, 0], adj[..., 2, 0] = cof_a, cof_b, cof_c
+    adj[..., 0, 1] = c * h - b * i
+    adj[..., 0, 2] = b * f - c * e
+    adj[..., 1, 1] = a * i - c * g
+    adj[..., 1, 2] = c * d - a * f
+    adj[..., 2, 1] = b * g - a * h
+    adj[..., 2, 2] = a * e - b * d
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return adj / det[..., None, None]
+
+
+def solve_jacobian(
+    kin: LegKinematics, q: np.ndarray, rhs: np.ndarray, t: np.ndarray | None
+) -> np.ndarray:
     """Solve ``J(q) x = rhs`` per sample, (N, 3); TrajectoryError near a singularity."""
     jac = kin.jacobian(q)
     cond = np.linalg.cond(jac)
-    bad = ~np.isfinite(cond) | (cond > 1e8)
+    bad = ~np.isfinite(cond) | (cond > SINGULAR_CONDITION)
     if np.any(bad):
-        i = int(np.flatnonzero(bad)[0])
-        when = f" at t = {t[i]:.4f} s" if t is not None else ""
-        raise TrajectoryError(
-            f"leg {kin.leg.number}: the foot Jacobian is singular{when} (condition number "
-            f"{cond[i]:.3g}, q = {np.degrees(q[i]).round(3).tolist()} deg); the leg is stretched "
-            "or folded: move the footholds inwards or change the body height"
-        )
+        _raise_singular(kin, q, cond, bad, t)
     return np.linalg.solve(jac, rhs[..., None])[..., 0]

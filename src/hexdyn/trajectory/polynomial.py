@@ -140,6 +140,35 @@ def poly_states(
     )
 
 
+def paired_poly_states(coeffs: np.ndarray, t_s: np.ndarray) -> PolynomialSamples:
+    """Position, velocity and acceleration of N polynomials, each at its own time.
+
+    Row ``n`` of ``coeffs`` is evaluated at ``t_s[n]`` only (where :func:`poly_states` evaluates
+    every polynomial at every time): one call evaluates the swings or supports of many phases,
+    each sample with the coefficients of its own phase. No input checks (callers pass arrays
+    they built); Horner's scheme.
+
+    Args:
+        coeffs: ``(N, ..., K)`` coefficients, lowest power first.
+        t_s: ``(N,)`` times, s, one per row of ``coeffs``.
+
+    Returns:
+        :class:`PolynomialSamples` of ``(N, ...)`` arrays.
+    """
+    c = np.asarray(coeffs, dtype=float)
+    k = c.shape[-1]
+    t = np.asarray(t_s, dtype=float).reshape((-1,) + (1,) * (c.ndim - 2))
+    position = c[..., k - 1].copy()
+    velocity = np.zeros_like(position)
+    acceleration = np.zeros_like(position)
+    for power in range(k - 1, 0, -1):
+        # d/dt of (p t + c): p' t + p, d2/dt2: p'' t + 2 p'
+        acceleration = acceleration * t + 2.0 * velocity
+        velocity = velocity * t + position
+        position = position * t + c[..., power - 1]
+    return PolynomialSamples(position, velocity, acceleration)
+
+
 def quintic_through(
     t0_s: float,
     q0: float | np.ndarray,
@@ -254,6 +283,7 @@ __all__ = [
     "PolynomialFit",
     "PolynomialSamples",
     "fit_polynomial",
+    "paired_poly_states",
     "poly_states",
     "polyder",
     "polyval",

@@ -34,7 +34,7 @@ from hexdyn.trajectory.body import BodyMotion
 from hexdyn.trajectory.polynomial import fit_polynomial, poly_states
 
 if TYPE_CHECKING:
-    from hexdyn.kinematics import DHLeg
+    from hexdyn.kinematics import LegKinematics
 
 #: Support planning modes.
 SUPPORT_MODES = ("exact", "paper")
@@ -102,7 +102,7 @@ def _foot_world(value: object) -> np.ndarray:
 
 
 def support_foot_motion(
-    kin: DHLeg,
+    kin: LegKinematics,
     foot_world: Sequence[float] | np.ndarray,
     body: BodyMotion,
     t_s: Sequence[float] | np.ndarray,
@@ -131,7 +131,7 @@ def support_foot_motion(
 
 
 def plan_support_exact(
-    kin: DHLeg,
+    kin: LegKinematics,
     t_s: Sequence[float] | np.ndarray,
     foot_world: Sequence[float] | np.ndarray,
     body: BodyMotion,
@@ -141,7 +141,7 @@ def plan_support_exact(
     """Support by inverse kinematics at every sample (no slip).
 
     Args:
-        kin: the leg's kinematics (:class:`hexdyn.kinematics.DHLeg`).
+        kin: the leg's kinematics (a :class:`hexdyn.kinematics.DHLeg` or ``NumericLeg``).
         t_s: ``(N,)`` sample times, s.
         foot_world: ``(3,)`` the foothold, world frame, m.
         body: the body's motion.
@@ -175,7 +175,7 @@ def plan_support_exact(
 
 
 def plan_support_paper(
-    kin: DHLeg,
+    kin: LegKinematics,
     t_s: Sequence[float] | np.ndarray,
     foot_world: Sequence[float] | np.ndarray,
     body: BodyMotion,
@@ -189,7 +189,7 @@ def plan_support_paper(
     """Support as the paper plans it: IK at a few points, a least-squares polynomial per joint.
 
     Args:
-        kin: the leg's kinematics (:class:`hexdyn.kinematics.DHLeg`).
+        kin: the leg's kinematics (a :class:`hexdyn.kinematics.DHLeg` or ``NumericLeg``).
         t_s: ``(N,)`` sample times, s, in ``[touchdown_s, touchdown_s + duration_s]``.
         foot_world: ``(3,)`` the foothold, world frame, m.
         body: the body's motion.
@@ -247,7 +247,7 @@ def plan_support_paper(
 
 
 def plan_support(
-    kin: DHLeg,
+    kin: LegKinematics,
     t_s: Sequence[float] | np.ndarray,
     foot_world: Sequence[float] | np.ndarray,
     body: BodyMotion,

@@ -34,7 +34,7 @@ sample), which puts the apex exactly at the middle point.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, NamedTuple
 
@@ -46,7 +46,7 @@ from hexdyn.trajectory._legs import leg_axes, mirror_sign, point3, solve_jacobia
 from hexdyn.trajectory.polynomial import poly_states, quintic_through
 
 if TYPE_CHECKING:
-    from hexdyn.kinematics import DHLeg
+    from hexdyn.kinematics import LegKinematics
 
 #: Ways to choose the joint velocities at the middle of a swing.
 MIDDLE_VELOCITY_RULES = ("paper", "cartesian")
@@ -204,8 +204,88 @@ def swing_middle_point(
     return 0.5 * (p0 + p1) + step_height_m * up + lateral_offset_m * out
 
 
+def swing_middle_points(
+    p_lift_leg: np.ndarray,
+    p_touch_leg: np.ndarray,
+    *,
+    step_height_m: float,
+    lateral_offset_m: float,
+    up_leg: np.ndarray,
+    outward_leg: np.ndarray,
+) -> np.ndarray:
+    """The middle points of many swings of one leg at once; see :func:`swing_middle_point`.
+
+    Args:
+        p_lift_leg: ``(n, 3)`` foot positions at lift-off, leg frame, m.
+        p_touch_leg: ``(n, 3)`` foot positions at touchdown, leg frame, m.
+        step_height_m: rise above the midpoints, m.
+        lateral_offset_m: outward shift, m.
+        up_leg: ``(3,)`` the body's up direction in the leg frame.
+        outward_leg: ``(3,)`` the outward direction in the leg frame.
+
+    Returns:
+        ``(n, 3)`` the middle points, m.
+
+    Raises:
+        InputError: a lateral offset is asked for along an outward direction that is vertical
+            or along a stroke.
+    """
+    p0 = np.asarray(p_lift_leg, dtype=float)
+    p1 = np.asarray(p_touch_leg, dtype=float)
+    up = np.asarray(up_leg, dtype=float)
+    up = up / np.linalg.norm(up)
+    out = np.asarray(outward_leg, dtype=float)
+    out = out - np.dot(out, up) * up
+    stroke = p1 - p0
+    stroke_h = stroke - (stroke @ up)[:, None] * up
+    norm_s2 = np.sum(stroke_h * stroke_h, axis=-1)
+    across = np.where(np.sqrt(norm_s2) > 1e-12, (stroke_h @ out) / np.maximum(norm_s2, 1e-300), 0.0)
+    out_n = out - across[:, None] * stroke_h
+    norm_o = np.sqrt(np.sum(out_n * out_n, axis=-1))
+    flat = norm_o < 1e-9
+    if np.any(flat):
+        if lateral_offset_m != 0.0:
+            raise InputError(
+                "the outward direction has no horizontal component across the stroke (a leg "
+                "on the body's centre line?); set lateral_offset_m = 0, or give outward_leg"
+            )
+        out_n[flat] = 0.0
+    out_n = out_n / np.where(flat, 1.0, norm_o)[:, None]
+    return 0.5 * (p0 + p1) + step_height_m * up + lateral_offset_m * out_n
+
+
+def middle_joint_velocities(
+    kin: LegKinematics,
+    params: SwingParams,
+    stroke_leg: np.ndarray,
+    duration_s: float,
+    foot_to_joint: Callable[[np.ndarray], np.ndarray],
+) -> np.ndarray:
+    """The joint velocities at the middle of many swings of one leg, rad/s, ``(n, 3)``.
+
+    The rule of ``params.middle_velocity`` (see the module docstring), for ``n`` swings at once.
+
+    Args:
+        kin: the leg's kinematics.
+        params: the swing's shape.
+        stroke_leg: ``(n, 3)`` touchdown minus lift-off foot positions, leg frame, m.
+        duration_s: the swing time, s, > 0.
+        foot_to_joint: maps ``(n, 3)`` foot velocities at the middle points (m/s) to joint
+            velocities (the inverse Jacobians there); used by the ``"cartesian"`` rule.
+    """
+    rule = params.middle_velocity
+    shape = np.shape(stroke_leg)
+    if rule == "paper":
+        scale = PAPER_SWING_TIME_S / duration_s
+        velocity = mirror_sign(kin) * PAPER_MIDDLE_VELOCITY_RAD_S * scale
+        return np.broadcast_to(velocity, shape).copy()
+    if rule == "cartesian":
+        return foot_to_joint(MIN_JERK_PEAK_RATIO * np.asarray(stroke_leg) / duration_s)
+    return np.broadcast_to(np.asarray(rule, dtype=float), shape).copy()
+
+
 def _middle_velocity(
-    kin: DHLeg,
+    kin: LegKinematics,
     params: SwingParams,
     q_mid: np.ndarray,
     stroke_leg: np.ndarray,
@@ -220,7 +300,9 @@ def _middle_velocity(
     return np.asarray(rule, dtype=float)
 
 
-def _joint_velocity_from_foot(kin: DHLeg, q: np.ndarray, v_leg: object, name: str) -> np.ndarray:
+def _joint_velocity_from_foot(
+    kin: LegKinematics, q: np.ndarray, v_leg: object, name: str
+) -> np.ndarray:
     if v_leg is None:
         return np.zeros(3)
     v = point3(name, v_leg)
@@ -243,7 +325,7 @@ def _check_duration_and_times(
 
 
 def plan_swing(
-    kin: DHLeg,
+    kin: LegKinematics,
     p_lift_leg: Sequence[float] | np.ndarray,
     p_touch_leg: Sequence[float] | np.ndarray,
     duration_s: float,
@@ -261,7 +343,7 @@ def plan_swing(
     leg frame at both switching instants); the middle velocity from ``params.middle_velocity``.
 
     Args:
-        kin: the leg's kinematics (:class:`hexdyn.kinematics.DHLeg`).
+        kin: the leg's kinematics (a :class:`hexdyn.kinematics.DHLeg` or ``NumericLeg``).
         p_lift_leg: ``(3,)`` foot position at lift-off, leg frame, m.
         p_touch_leg: ``(3,)`` foot position at touchdown, leg frame, m.
         duration_s: swing time, s, > 0.
@@ -315,7 +397,7 @@ def plan_swing(
 
 
 def plan_swing_cartesian(
-    kin: DHLeg,
+    kin: LegKinematics,
     p_lift_leg: Sequence[float] | np.ndarray,
     p_touch_leg: Sequence[float] | np.ndarray,
     duration_s: float,
@@ -336,7 +418,7 @@ def plan_swing_cartesian(
     ``params.middle_velocity`` is not used.
 
     Args:
-        kin: the leg's kinematics (:class:`hexdyn.kinematics.DHLeg`).
+        kin: the leg's kinematics (a :class:`hexdyn.kinematics.DHLeg` or ``NumericLeg``).
         p_lift_leg: ``(3,)`` foot position at lift-off, leg frame, m.
         p_touch_leg: ``(3,)`` foot position at touchdown, leg frame, m.
         duration_s: swing time, s, > 0.
@@ -406,7 +488,9 @@ __all__ = [
     "PAPER_SWING_TIME_S",
     "SwingParams",
     "SwingTrajectory",
+    "middle_joint_velocities",
     "plan_swing",
     "plan_swing_cartesian",
     "swing_middle_point",
+    "swing_middle_points",
 ]

@@ -1,0 +1,262 @@
+"""The fast paths equal the straightforward ones: planner, dynamics, forces, stability, pipeline.
+
+Each fast path (vectorised planner, batched dynamics, closed-form forces with a QP only where a
+cone binds, vectorised stability margins) is compared with the straightforward implementation
+it replaces, kept as the reference (``method="reference"``, ``ForceOptions(fast=False)``), to
+1e-8 in SI units.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from hexdyn import ForceOptions, GaitPlan, TrajectoryError, analyze, plan_motion
+from hexdyn.analysis import contact_groups, support_margins
+from hexdyn.dynamics import LOOP_MAX_SAMPLES, compute_dynamics_terms
+from hexdyn.model import load_robot
+from hexdyn.stability import stability_over_time
+from hexdyn.trajectory import SwingParams, paired_poly_states, poly_states
+from hexdyn.trajectory._legs import inverse_jacobians
+from hexdyn.trajectory.swing import swing_middle_point, swing_middle_points
+
+ATOL = 1e-8
+GAITS = ["tripod", "tetrapod", "ripple", "wave"]
+MOTION_FIELDS = ("q", "v", "a", "foot_targets_world", "support_fit_residual_rad")
+ANALYSIS_FIELDS = (
+    "q",
+    "v",
+    "a",
+    "foot_positions",
+    "com",
+    "foot_forces",
+    "tau",
+    "wrench_residual",
+    "base_residual",
+    "stability_margin",
+)
+DYNAMICS_FIELDS = (
+    "inertial",
+    "nonlinear_h",
+    "gravity",
+    "rnea",
+    "foot_jacobians",
+    "foot_positions_world",
+    "com_world",
+)
+
+
+def assert_motions_equal(fast, reference):
+    for field in MOTION_FIELDS:
+        np.testing.assert_allclose(
+            getattr(fast, field), getattr(reference, field), rtol=0, atol=ATOL, err_msg=field
+        )
+    np.testing.assert_array_equal(fast.contact, reference.contact)
+    for key in ("q_jump_rad", "v_jump_rad_s"):
+        np.testing.assert_allclose(
+            fast.continuity[key], reference.continuity[key], rtol=0, atol=ATOL, err_msg=key
+        )
+
+
+# --------------------------------------------------------------------------- planner
+@pytest.mark.parametrize("cycles", [1, 2])
+@pytest.mark.parametrize("support_mode", ["exact", "paper"])
+@pytest.mark.parametrize("gait", GAITS)
+def test_vectorised_planner_equals_the_per_phase_planner(robot, gait, support_mode, cycles):
+    plan = GaitPlan(support_mode=support_mode)
+    fast = plan_motion(robot, gait, rate_hz=40.0, cycles=cycles, plan=plan)
+    reference = plan_motion(robot, gait, rate_hz=40.0, cycles=cycles, plan=plan, method="reference")
+    assert_motions_equal(fast, reference)
+
+
+@pytest.mark.parametrize(
+    "plan",
+    [
+        GaitPlan(swing=SwingParams(middle_velocity="cartesian")),
+        GaitPlan(swing=SwingParams(middle_velocity=(0.1, -0.2, 0.3), middle_fraction=0.4)),
+        GaitPlan(swing=SwingParams(branch="knee_down"), branch="knee_down"),
+        GaitPlan(body_profile="smooth", peak_speed_mps=None),
+        GaitPlan(body_profile="constant", peak_speed_mps=None, support_mode="paper"),
+        GaitPlan(foot_reach_m=0.18, foot_x_m=0.01, stroke_m=0.1, body_height_m=0.12),
+    ],
+    ids=["cartesian-middle", "explicit-middle", "knee-down", "smooth", "constant-paper", "stance"],
+)
+def test_vectorised_planner_equals_the_per_phase_planner_for_other_plans(robot, plan):
+    fast = plan_motion(robot, "tripod", rate_hz=37.0, plan=plan)
+    reference = plan_motion(robot, "tripod", rate_hz=37.0, plan=plan, method="reference")
+    assert_motions_equal(fast, reference)
+
+
+@pytest.mark.parametrize("name, gait", [("solo12", "trot"), ("hexapod_sagittal", "tripod")])
+def test_vectorised_planner_through_numeric_leg_kinematics(name, gait):
+    """Legs without closed-form IK go through the same interface (numeric kinematics)."""
+    stance = pytest.importorskip("hexdyn.stance")
+    model = pytest.importorskip("hexdyn.model")
+    if not hasattr(stance, "default_plan") or not hasattr(model, "example_robot_urdf"):
+        pytest.skip("numeric leg kinematics are not installed")
+    if name == "solo12":
+        robot = load_robot(model.example_robot_urdf(name))
+    else:
+        robot = load_robot(model.design_paths(name)[1])
+    plan = stance.default_plan(robot)
+    fast = plan_motion(robot, gait, rate_hz=30.0, plan=plan)
+    reference = plan_motion(robot, gait, rate_hz=30.0, plan=plan, method="reference")
+    assert_motions_equal(fast, reference)
+
+
+def test_vectorised_planner_puts_the_feet_where_pinocchio_does(robot):
+    motion = plan_motion(robot, "ripple", rate_hz=30.0)
+    model, data = robot.model, robot.model.createData()
+    for k in range(0, len(motion.t), 5):
+        pin.framesForwardKinematics(model, data, motion.q[k])
+        feet = [data.oMf[leg.foot_frame_id].translation for leg in robot.legs]
+        np.testing.assert_allclose(feet, motion.foot_targets_world[k], atol=1e-9)
+
+
+def test_unknown_planning_method(robot):
+    from hexdyn import InputError
+
+    with pytest.raises(InputError, match=r"unknown planning method 'slow'.*fast, reference"):
+        plan_motion(robot, "tripod", method="slow")
+
+
+# --------------------------------------------------------------------------- helpers
+def test_paired_polynomials_equal_one_polynomial_at_a_time(rng):
+    coeffs = rng.normal(size=(7, 3, 6))
+    t = rng.uniform(-1.0, 3.0, 7)
+    paired = paired_poly_states(coeffs, t)
+    for n in range(7):
+        single = poly_states(coeffs[n], t[n : n + 1])
+        for got, expected in zip(paired, single, strict=True):
+            np.testing.assert_allclose(got[n], expected[0], rtol=1e-12, atol=1e-12)
+
+
+def test_middle_points_of_many_swings_equal_one_at_a_time(rng):
+    p0, p1 = rng.normal(size=(5, 3)), rng.normal(size=(5, 3))
+    options = {"step_height_m": 0.025, "lateral_offset_m": 0.037}
+    up, outward = np.array([0.0, 0.1, 1.0]), np.array([0.0, 1.0, 0.0])
+    batch = swing_middle_points(p0, p1, up_leg=up, outward_leg=outward, **options)
+    for i in range(5):
+        single = swing_middle_point(p0[i], p1[i], up_leg=up, outward_leg=outward, **options)
+        np.testing.assert_allclose(batch[i], single, atol=1e-14)
+
+
+def test_inverse_jacobians_equal_numpy_and_reject_a_stretched_leg(kinematics, rng):
+    kin = kinematics[0]
+    q = np.radians([60.0, -20.0, -60.0]) + 0.2 * rng.normal(size=(50, 3))
+    np.testing.assert_allclose(
+        inverse_jacobians(kin, q, None), np.linalg.inv(kin.jacobian(q)), rtol=1e-10, atol=1e-10
+    )
+    stretched = np.array([[0.3, 0.0, 0.0], [0.3, 0.1, 0.0]])  # femur and tibia in line
+    with pytest.raises(TrajectoryError, match=r"leg 1: the foot Jacobian is singular at t = 2"):
+        inverse_jacobians(kin, stretched, np.array([2.0, 3.0]))
+
+
+# --------------------------------------------------------------------------- dynamics
+def random_states(robot, n, rng):
+    model = robot.model
+    q = np.array(
+        [pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq)) for _ in range(n)]
+    )
+    return q, rng.normal(size=(n, model.nv)), rng.normal(size=(n, model.nv))
+
+
+@pytest.mark.parametrize("floating_base", [True, False])
+@pytest.mark.parametrize("n", [1, LOOP_MAX_SAMPLES, LOOP_MAX_SAMPLES + 1, 200])
+def test_fast_dynamics_equal_the_reference_per_sample(n, floating_base, rng):
+    """Both fast paths: state by state (n <= LOOP_MAX_SAMPLES) and batched with NumPy's G."""
+    robot = load_robot(floating_base=floating_base)
+    states = random_states(robot, n, rng)
+    fast = compute_dynamics_terms(robot, *states)
+    reference = compute_dynamics_terms(robot, *states, method="reference")
+    for field in DYNAMICS_FIELDS:
+        np.testing.assert_allclose(
+            getattr(fast, field), getattr(reference, field), rtol=0, atol=ATOL, err_msg=field
+        )
+
+
+def test_fast_dynamics_on_one_thread(robot, rng):
+    states = random_states(robot, 100, rng)
+    fast = compute_dynamics_terms(robot, *states, n_threads=1)
+    reference = compute_dynamics_terms(robot, *states, method="reference")
+    for field in DYNAMICS_FIELDS:
+        np.testing.assert_allclose(
+            getattr(fast, field), getattr(reference, field), rtol=0, atol=ATOL, err_msg=field
+        )
+
+
+# --------------------------------------------------------------------------- stability
+def test_vectorised_margins_equal_one_hull_per_sample(rng):
+    n = 600
+    com = rng.uniform(-0.3, 0.3, (n, 3))
+    feet = rng.uniform(-0.3, 0.3, (n, 6, 3))
+    contact = rng.random((n, 6)) < 0.5
+    contact[:20] = False  # no foot down
+    contact[20:40] = np.eye(6, dtype=bool)[rng.integers(0, 6, 20)]  # one foot
+    feet[40:80, 2] = feet[40:80, 1]  # coincident feet
+    feet[80:120, 3, :2] = 0.5 * (feet[80:120, 0, :2] + feet[80:120, 1, :2])  # on an edge
+    feet[120:160, :, 1] = 0.1  # all in a line
+    com[160:200, :2] = feet[160:200, 0, :2]  # the centre of mass on a foot
+    fast = support_margins(com, feet, contact)
+    reference = stability_over_time(np.arange(n) * 0.01, com, feet, contact).margin_m
+    np.testing.assert_array_equal(np.isfinite(fast), np.isfinite(reference))
+    finite = np.isfinite(reference)
+    np.testing.assert_allclose(fast[finite], reference[finite], rtol=0, atol=1e-12)
+    assert np.all(fast[~finite] == -np.inf)
+
+
+def test_contact_groups_cover_every_sample_once(rng):
+    contact = rng.random((200, 6)) < 0.5
+    groups = contact_groups(contact)
+    rows = np.sort(np.concatenate([rows for _, rows in groups]))
+    np.testing.assert_array_equal(rows, np.arange(200))
+    for legs, members in groups:
+        pattern = np.isin(np.arange(6), legs)
+        np.testing.assert_array_equal(contact[members], np.broadcast_to(pattern, (len(members), 6)))
+
+
+# --------------------------------------------------------------------------- the pipeline
+@pytest.mark.parametrize("force_model", ["paper", "qp", "whole-body"])
+@pytest.mark.parametrize("gait", GAITS)
+def test_fast_analysis_equals_the_straightforward_one(robot, gait, force_model):
+    fast = analyze(robot, gait, force_model=force_model, rate_hz=25.0)
+    reference = analyze(
+        robot,
+        gait,
+        forces=ForceOptions(model=force_model, fast=False),
+        rate_hz=25.0,
+        method="reference",
+    )
+    assert_analyses_equal(fast, reference)
+
+
+@pytest.mark.parametrize("force_model", ["qp", "whole-body"])
+@pytest.mark.parametrize("gait", ["tripod", "wave"])
+def test_fast_analysis_equals_the_per_sample_qp_where_cones_bind(robot, gait, force_model):
+    # mu = 0.02: the closed form leaves the cones at a third or more of the samples
+    options = {"model": force_model, "mu": 0.02}
+    fast = analyze(robot, gait, forces=ForceOptions(**options), rate_hz=20.0)
+    reference = analyze(
+        robot, gait, forces=ForceOptions(**options, fast=False), rate_hz=20.0, method="reference"
+    )
+    assert_analyses_equal(fast, reference)
+
+
+def test_chunks_do_not_change_the_analysis(robot):
+    whole = analyze(robot, "tripod", rate_hz=50.0)
+    chunked = analyze(robot, "tripod", rate_hz=50.0, chunk_size=7)
+    assert_analyses_equal(whole, chunked)
+
+
+def assert_analyses_equal(fast, reference):
+    for field in ANALYSIS_FIELDS:
+        np.testing.assert_allclose(
+            getattr(fast, field), getattr(reference, field), rtol=0, atol=ATOL, err_msg=field
+        )
+    for key in ("M", "H", "G", "F"):
+        np.testing.assert_allclose(
+            fast.tau_terms[key], reference.tau_terms[key], rtol=0, atol=ATOL, err_msg=key
+        )
+    np.testing.assert_array_equal(fast.force_status, reference.force_status)
+    np.testing.assert_array_equal(fast.contact, reference.contact)
