@@ -194,3 +194,24 @@ def test_bad_options_fail_before_any_work(robot):
         ForceOptions(solver="gurobi")
     with pytest.raises(hexdyn.GaitError, match=r"valid"):
         analyze(robot, gait="gallop")
+
+
+def test_an_unstable_motion_is_reported_with_its_times(robot):
+    # a 0.25 m stroke: at touchdown tripod A's feet are 0.125 m ahead of their hips and the
+    # body centre lies behind the edge from the middle-right to the rear-left foot
+    messages = []
+    plan = hexdyn.GaitPlan(stroke_m=0.25, peak_speed_mps=None)
+    result = analyze(robot, force_model="paper", plan=plan, progress=messages.append)
+    half = 0.125
+    middle_right = np.array([0.0 + half, -0.06 - 0.193])
+    rear_left = np.array([-0.2328 + half, 0.06 + 0.193])
+    edge = rear_left - middle_right
+    # distance of the body centre (origin) from that edge's line
+    distance = abs(edge[0] * (0 - middle_right[1]) - edge[1] * (0 - middle_right[0]))
+    distance /= np.linalg.norm(edge)
+    # the legs' masses move the CoM off the body centre by about a millimetre
+    assert result.stability_margin[0] == pytest.approx(-distance, abs=1.5e-3)
+    summary = result.summary()
+    assert summary["min_stability_margin_m"] < 0.0
+    assert summary["unstable_times_s"][0] == 0.0
+    assert any("statically unstable" in m and "t = 0.000" in m for m in messages)

@@ -124,3 +124,27 @@ def test_bad_input(robot):
         from hexdyn import load_robot
 
         plan_motion(load_robot(floating_base=False), "tripod")
+
+
+@pytest.mark.parametrize(
+    ("plan", "leg_and_time"),
+    [
+        # a 0.4 m stroke puts the touchdown 0.2 m ahead of the hip: beyond reach at t = 0
+        ("stroke", r"leg 1 \(front_left\) target \(0\.2000, 0\.1930, -0\.1400\) m .* t = 0\.0"),
+        # a 0.3 m step lifts the middle point above the hip, out of reach, mid-swing (4.5 s)
+        ("step", r"leg 1 \(front_left\) target .* at t = 4\.5000 s"),
+    ],
+)
+def test_stroke_or_step_out_of_reach_names_leg_time_and_target(robot, plan, leg_and_time):
+    from hexdyn.trajectory import SwingParams
+
+    options = {
+        "stroke": GaitPlan(stroke_m=0.4, peak_speed_mps=None),
+        "step": GaitPlan(swing=SwingParams(step_height_m=0.3)),
+    }[plan]
+    with pytest.raises(UnreachableTarget, match=leg_and_time):
+        plan_motion(robot, "tripod", plan=options)
+
+
+def test_default_gait_follows_the_number_of_legs(robot):
+    assert plan_motion(robot, None, rate_hz=10.0).gait.name == "tripod"

@@ -29,6 +29,7 @@ from hexdyn.contact import (
 )
 from hexdyn.dynamics import METHODS, DynamicsTerms, compute_dynamics_terms
 from hexdyn.errors import InputError, ParameterError
+from hexdyn.gait import GaitPattern
 from hexdyn.model.robot import Robot
 from hexdyn.motion import GaitPlan, Motion, plan_motion, resolve_gait
 from hexdyn.result import GaitAnalysis
@@ -227,7 +228,7 @@ def distribute_over_motion(
 
 def analyze(
     robot: Robot | None = None,
-    gait: str = "tripod",
+    gait: str | GaitPattern | None = None,
     force_model: str = "qp",
     mu: float = 0.5,
     rate_hz: float = 100.0,
@@ -244,13 +245,14 @@ def analyze(
     Args:
         robot: the robot; the paper's hexapod by default.
         gait: gait name (``"tripod"``, ``"tetrapod"``, ``"ripple"``, ``"wave"``; ``"trot"``,
-            ``"pace"``, ``"crawl"`` for four legs) or a :class:`hexdyn.gait.GaitPattern`.
+            ``"pace"``, ``"crawl"`` for four legs) or a :class:`hexdyn.gait.GaitPattern`; None
+            for the default of the number of legs (tripod for six, trot for four).
         force_model: ``"paper"``, ``"qp"`` or ``"whole-body"``.
         mu: friction coefficient of the cones, > 0 (``"qp"``, ``"whole-body"``).
         rate_hz: sampling rate, Hz, > 0.
         cycles: number of gait cycles.
-        plan: walking options (cycle time, stroke, body height, profiles, swing); the paper's
-            by default.
+        plan: walking options (cycle time, stroke, body height, profiles, swing);
+            ``hexdyn.stance.default_plan(robot)`` by default (the paper's for its hexapod).
         forces: full force options; overrides ``force_model`` and ``mu`` when given.
         chunk_size: samples per chunk of the dynamics and force stages (bounds memory).
         method: ``"fast"`` or ``"reference"``: the planner (every leg's phases together, or
@@ -320,6 +322,13 @@ def analyze(
         say(
             f"{problems} of {n} samples could not be balanced within the friction cones and "
             f"bounds (t = {times[0]:.3f} .. {times[-1]:.3f} s); best-effort forces kept"
+        )
+    unstable = motion.t[margin < 0.0]
+    if unstable.size:
+        say(
+            f"statically unstable at {unstable.size} of {n} samples: the centre of mass leaves "
+            f"the support polygon (t = {unstable[0]:.3f} .. {unstable[-1]:.3f} s, margin down "
+            f"to {margin.min():.4f} m)"
         )
     say(f"done in {time.perf_counter() - clock:.2f} s")
     return GaitAnalysis(

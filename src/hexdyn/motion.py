@@ -19,10 +19,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hexdyn.errors import InputError, ParameterError
-from hexdyn.gait import GaitPattern, gait_by_name
+from hexdyn.gait import GaitPattern, default_gait_name, gait_by_name
 from hexdyn.kinematics import LegKinematics, leg_kinematics
 from hexdyn.model.robot import Robot
-from hexdyn.stance import nominal_feet_body
+from hexdyn.stance import default_plan, nominal_feet_body
 from hexdyn.trajectory import (
     SUPPORT_MODES,
     BodyMotion,
@@ -123,8 +123,13 @@ class Motion:
     support_fit_residual_rad: np.ndarray
 
 
-def resolve_gait(gait: str | GaitPattern, n_legs: int) -> GaitPattern:
-    """A gait pattern from a name (``gait_by_name``) or a pattern checked against the legs."""
+def resolve_gait(gait: str | GaitPattern | None, n_legs: int) -> GaitPattern:
+    """A gait pattern from a name (``gait_by_name``) or a pattern checked against the legs.
+
+    ``None`` is the default gait for the number of legs: tripod for six, trot for four.
+    """
+    if gait is None:
+        gait = default_gait_name(n_legs)
     if isinstance(gait, GaitPattern):
         if gait.n_legs != n_legs:
             raise InputError(
@@ -136,7 +141,7 @@ def resolve_gait(gait: str | GaitPattern, n_legs: int) -> GaitPattern:
 
 def plan_motion(
     robot: Robot,
-    gait: str | GaitPattern = "tripod",
+    gait: str | GaitPattern | None = None,
     *,
     rate_hz: float = 100.0,
     cycles: int = 1,
@@ -148,10 +153,12 @@ def plan_motion(
 
     Args:
         robot: a floating-base robot.
-        gait: a gait name (``"tripod"``, ``"wave"``, ...) or a :class:`GaitPattern`.
+        gait: a gait name (``"tripod"``, ``"wave"``, ...) or a :class:`GaitPattern`; None for
+            the default of the number of legs (tripod for six, trot for four).
         rate_hz: sampling rate, Hz, > 0.
         cycles: number of gait cycles, >= 1.
-        plan: walking options; the paper's by default.
+        plan: walking options; ``default_plan(robot)`` by default (the paper's walk for the
+            paper's hexapod, a walk scaled to the legs otherwise).
         kinematics: per-leg kinematics (default ``leg_kinematics(robot)``): closed-form DH or
             numeric legs, used only through their common interface (``ik``, ``fk_body``,
             ``jacobian``, ``jdot_qdot``, ``body_to_leg``, ``leg_to_body``,
@@ -171,7 +178,7 @@ def plan_motion(
         JointLimitError, GaitError, ParameterError, InputError: bad options.
         TrajectoryError: a foot Jacobian is singular where a velocity must be mapped.
     """
-    plan = plan or GaitPlan()
+    plan = plan if plan is not None else default_plan(robot)
     if method not in PLAN_METHODS:
         raise InputError(f"unknown planning method {method!r}; valid: {', '.join(PLAN_METHODS)}")
     if not robot.floating_base:
