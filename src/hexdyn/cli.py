@@ -205,19 +205,23 @@ def _cmd_tables(args: argparse.Namespace) -> int:
 
     from hexdyn.kinematics import leg_kinematics
     from hexdyn.stance import default_plan, nominal_feet_body
-    from hexdyn.trajectory import coefficient_tables
+    from hexdyn.trajectory import PAPER_RAMP_FRACTION, coefficient_tables
 
     robot = _load(args)
     plan = default_plan(robot)
     kin = leg_kinematics(robot)[robot.leg(args.leg).number - 1]
     foot_leg = kin.body_to_leg(nominal_feet_body(robot, plan)[kin.leg.number - 1])
     side = -1.0 if kin.leg.side == "right" else 1.0
+    half_cycle_s = plan.cycle_time_s / 2.0
+    peak = plan.peak_speed_mps
+    if peak is None:  # the trapezoid with the paper's ramp fraction over each half cycle
+        peak = plan.stroke_m / ((1.0 - PAPER_RAMP_FRACTION) * half_cycle_s)
     tables = coefficient_tables(
         robot,
         leg_number=kin.leg.number,
         cycle_time_s=plan.cycle_time_s,
         stroke_m=plan.stroke_m,
-        peak_speed_mps=plan.peak_speed_mps,
+        peak_speed_mps=peak,
         foot_y_m=side * float(foot_leg[1]),
         foot_z_m=float(foot_leg[2]),
         swing=plan.swing,

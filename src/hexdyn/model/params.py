@@ -205,7 +205,7 @@ def render_urdf(
     path = Path(xacro_path) if xacro_path is not None else default_xacro_path()
     mappings = {name: repr(float(value)) for name, value in overrides.items()}
     try:
-        document = xacro.process_file(str(path), mappings=mappings)
+        document = xacro.process_file(str(path), mappings=mappings)  # type: ignore[attr-defined]
     except Exception as exc:
         raise ModelError(f"xacro could not render {path}: {exc}") from exc
     for node in list(document.childNodes):
