@@ -215,3 +215,18 @@ def test_an_unstable_motion_is_reported_with_its_times(robot):
     assert summary["min_stability_margin_m"] < 0.0
     assert summary["unstable_times_s"][0] == 0.0
     assert any("statically unstable" in m and "t = 0.000" in m for m in messages)
+
+
+def test_sizing_numbers_per_joint(qp):
+    from hexdyn.model import default_parameters
+
+    effort = default_parameters()["femur_effort"]  # the xacro's actuator limit, N m
+    stats = {row["joint"]: row for row in qp.torque_stats()}
+    femur = stats["middle_left_femur_joint"]
+    column = qp.joint_names.index("middle_left_femur_joint")
+    assert femur["effort_limit"] == effort
+    assert femur["peak_over_effort_limit"] == pytest.approx(femur["peak_abs"] / effort)
+    v_index = qp.robot.leg(3).idx_v[1]
+    power = qp.tau[:, column] * qp.v[:, v_index]
+    assert femur["peak_power"] == pytest.approx(np.abs(power).max())
+    assert femur["peak_speed"] == pytest.approx(np.abs(qp.v[:, v_index]).max())

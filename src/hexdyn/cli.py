@@ -118,17 +118,21 @@ def _summary_table(analysis: object) -> str:
         raise TypeError(type(analysis).__name__)
     lines = [
         f"{'joint':<26} {'peak |tau|':>10} {'support min':>12} {'support max':>12} "
-        f"{'swing min':>10} {'swing max':>10}   (N m)"
+        f"{'swing min':>10} {'swing max':>10} {'% limit':>8} {'peak W':>7}   (N m)"
     ]
 
     def cell(value: object, width: int) -> str:
-        return f"{value:{width}.3f}" if isinstance(value, float) else f"{'-':>{width}}"
+        if isinstance(value, float) and np.isfinite(value):
+            return f"{value:{width}.3f}"
+        return f"{'-':>{width}}"
 
     for row in analysis.torque_stats():
         lines.append(
             f"{row['joint']:<26} {row['peak_abs']:10.3f} {cell(row['support_min'], 12)} "
             f"{cell(row['support_max'], 12)} {cell(row['swing_min'], 10)} "
-            f"{cell(row['swing_max'], 10)}"
+            f"{cell(row['swing_max'], 10)} "
+            f"{cell(100 * (row['peak_over_effort_limit'] or float('nan')), 8)} "
+            f"{row['peak_power']:7.3f}"
         )
     lines.append("")
     lines.append(f"{'leg':<26} {'peak |f| (N)':>12} {'peak f_z (N)':>12}")

@@ -100,12 +100,48 @@ class GaitAnalysis:
         """(n_legs,) the largest |f| of each foot over the motion, N."""
         return np.max(np.linalg.norm(self.foot_forces, axis=2), axis=0)
 
+    @property
+    def joint_velocities(self) -> np.ndarray:
+        """(N, n_joints) joint velocities, rad/s, in :attr:`joint_names` order."""
+        return self.v[:, self.robot.idx_v_joints]
+
+    @property
+    def joint_power(self) -> np.ndarray:
+        """(N, n_joints) mechanical power of each joint's actuator, ``tau * qdot``, W.
+
+        Positive when the actuator does work on the leg, negative when it brakes.
+        """
+        return self.tau * self.joint_velocities
+
     def torque_stats(self) -> list[dict[str, Any]]:
-        """Per joint: peak |tau|, min, max and RMS in support and in swing, N·m."""
+        """Per joint, what sizing an actuator needs.
+
+        Keys: ``peak_abs`` and ``rms`` of the torque (N·m) over the whole motion; ``min``,
+        ``max`` and ``rms`` in support and in swing; ``effort_limit`` (N·m, the URDF's) and
+        ``peak_over_effort_limit``; ``peak_speed`` (rad/s) and ``velocity_limit``;
+        ``peak_power`` (W, largest ``|tau qdot|``) and ``mean_positive_power`` (W).
+        """
         rows = []
         support = self.joint_in_support
+        model = self.robot.model
+        speed = np.abs(self.joint_velocities)
+        power = self.joint_power
         for j, name in enumerate(self.joint_names):
-            row: dict[str, Any] = {"joint": name, "peak_abs": float(np.max(np.abs(self.tau[:, j])))}
+            idx_v = int(self.robot.idx_v_joints[j])
+            effort = float(model.effortLimit[idx_v])
+            velocity_limit = float(model.velocityLimit[idx_v])
+            peak = float(np.max(np.abs(self.tau[:, j])))
+            row: dict[str, Any] = {
+                "joint": name,
+                "peak_abs": peak,
+                "rms": float(np.sqrt(np.mean(self.tau[:, j] ** 2))),
+                "effort_limit": effort,
+                "peak_over_effort_limit": peak / effort if effort > 0 else None,
+                "peak_speed": float(speed[:, j].max()),
+                "velocity_limit": velocity_limit,
+                "peak_power": float(np.abs(power[:, j]).max()),
+                "mean_positive_power": float(np.mean(np.clip(power[:, j], 0.0, None))),
+            }
             for phase, mask in (("support", support[:, j]), ("swing", ~support[:, j])):
                 values = self.tau[mask, j]
                 if values.size:
