@@ -260,3 +260,121 @@ def assert_analyses_equal(fast, reference):
         )
     np.testing.assert_array_equal(fast.force_status, reference.force_status)
     np.testing.assert_array_equal(fast.contact, reference.contact)
+
+
+# --------------------------------------------------------------------------- leg kinematics
+@pytest.mark.parametrize("i", range(6))
+def test_closed_form_kinematics_equal_the_generic_dh_products(kinematics, rng, i):
+    kin = kinematics[i]
+    assert kin.closed_form
+    q = rng.uniform(-np.pi, np.pi, (300, 3))
+    qd = rng.normal(scale=3.0, size=(300, 3))
+    np.testing.assert_allclose(kin.fk(q), kin._fk_generic(q), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(kin.jacobian(q), kin._jacobian_generic(q), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        kin.jdot_qdot(q, qd), kin._jdot_qdot_generic(q, qd), rtol=0, atol=1e-12
+    )
+
+
+def test_closed_form_kinematics_keep_leading_dimensions(kinematics, rng):
+    kin = kinematics[1]
+    q = rng.uniform(-1.0, 1.0, (4, 5, 3))
+    assert kin.fk(q).shape == (4, 5, 3)
+    assert kin.jacobian(q).shape == (4, 5, 3, 3)
+    assert kin.jdot_qdot(q, q).shape == (4, 5, 3)
+    np.testing.assert_allclose(kin.fk(q[0, 0]), kin._fk_generic(q[0, 0]), atol=1e-12)
+
+
+def test_all_legs_at_once_equal_each_leg(robot, kinematics, rng):
+    from hexdyn.kinematics import leg_set
+
+    legs = leg_set(robot)
+    assert legs is not None and legs.kins == kinematics
+    leg = rng.integers(0, 6, 400)
+    q = np.array([rng.uniform(k.lower_rad, k.upper_rad) for k in (kinematics[i] for i in leg)])
+    qd = rng.normal(size=(400, 3))
+    per_leg = {
+        "fk": np.array([kinematics[i].fk(q[m]) for m, i in enumerate(leg)]),
+        "fk_body": np.array([kinematics[i].fk_body(q[m]) for m, i in enumerate(leg)]),
+        "jacobian": np.array([kinematics[i].jacobian(q[m]) for m, i in enumerate(leg)]),
+        "jdot": np.array([kinematics[i].jdot_qdot(q[m], qd[m]) for m, i in enumerate(leg)]),
+    }
+    np.testing.assert_allclose(legs.fk(q, leg), per_leg["fk"], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(legs.fk_body(q, leg), per_leg["fk_body"], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(legs.jacobian(q, leg), per_leg["jacobian"], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(legs.jdot_qdot(q, qd, leg), per_leg["jdot"], rtol=0, atol=1e-13)
+    targets = per_leg["fk"]
+    for branch in ("knee_up", "knee_down"):
+        expected = np.array(
+            [kinematics[i].ik(targets[m], branch, check_limits=False) for m, i in enumerate(leg)]
+        )
+        inside = np.all(
+            [
+                (e >= kinematics[i].lower_rad) & (e <= kinematics[i].upper_rad)
+                for e, i in zip(expected, leg, strict=True)
+            ],
+            axis=1,
+        )
+        got = legs.ik(targets[inside], leg[inside], branch)
+        np.testing.assert_allclose(got, expected[inside], rtol=0, atol=1e-12)
+
+
+def test_all_legs_at_once_raise_the_failing_legs_error(robot, kinematics):
+    from hexdyn import UnreachableTarget
+    from hexdyn.kinematics import leg_set
+
+    legs = leg_set(robot)
+    good = kinematics[0].fk(np.radians([0.0, -20.0, -60.0]))
+    far = np.array([0.5, 0.0, 0.0])
+    points = np.array([good, good, far, far])
+    leg = np.array([0, 3, 2, 4])
+    with pytest.raises(UnreachableTarget, match=r"leg 3 .* at t = 3\.0000 s"):
+        legs.ik(points, leg, time_s=np.arange(4.0) + 1.0)
+
+
+def test_leg_kinematics_are_read_once_per_robot(robot):
+    from hexdyn.kinematics import leg_kinematics
+
+    assert leg_kinematics(robot) is leg_kinematics(robot)
+    other = load_robot()
+    assert leg_kinematics(other) is not leg_kinematics(robot)
+
+
+# --------------------------------------------------------------------------- torque query
+@pytest.mark.parametrize("floating_base", [True, False])
+def test_one_torque_query_equals_the_batch_row(floating_base, rng):
+    from hexdyn import joint_torques
+
+    robot = load_robot(floating_base=floating_base)
+    q, v, a = random_states(robot, 5, rng)
+    forces = rng.normal(scale=20.0, size=(5, robot.n_legs, 3))
+    tau_batch, terms_batch = joint_torques(robot, q, v, a, forces)
+    for k in range(5):
+        tau, terms = joint_torques(robot, q[k], v[k], a[k], forces[k])
+        np.testing.assert_allclose(tau, tau_batch[k], rtol=0, atol=1e-12)
+        for key in ("M", "H", "G", "F"):
+            np.testing.assert_allclose(terms[key], terms_batch[key][k], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(
+            terms.base_residual, terms_batch.base_residual[k], rtol=0, atol=1e-11
+        )
+        np.testing.assert_array_equal(tau, terms.total())
+        reference, _ = joint_torques(robot, q[k], v[k], a[k], forces[k], method="reference")
+        np.testing.assert_allclose(tau, reference, rtol=0, atol=ATOL)
+
+
+def test_one_torque_query_checks_its_inputs(robot):
+    from hexdyn import InputError, joint_torques
+
+    q = robot.neutral_configuration()
+    zeros = np.zeros(robot.model.nv)
+    forces = np.zeros((robot.n_legs, 3))
+    bad = q.copy()
+    bad[3:7] = [0.0, 0.0, 0.0, 2.0]
+    with pytest.raises(InputError, match=r"quaternion of joint .* has norm 2\.0"):
+        joint_torques(robot, bad, zeros, zeros, forces)
+    with pytest.raises(InputError, match=r"v contains NaN or inf"):
+        joint_torques(robot, q, np.full(robot.model.nv, np.nan), zeros, forces)
+    with pytest.raises(InputError, match=r"foot_forces contains NaN or inf"):
+        joint_torques(robot, q, zeros, zeros, np.full((robot.n_legs, 3), np.inf))
+    with pytest.raises(InputError, match=r"foot_forces must have shape \(6, 3\)"):
+        joint_torques(robot, q, zeros, zeros, forces[:5])

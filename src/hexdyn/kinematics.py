@@ -27,7 +27,10 @@ the knee-up branch (the paper's; ``theta_3 < 0`` on a left leg) times ``sign(sin
 
 from __future__ import annotations
 
+import weakref
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any, TypeVar
 
 import numpy as np
 import pinocchio as pin
@@ -38,6 +41,7 @@ from hexdyn.numeric_ik import IKSolution, LegChain, NumericLeg, numeric_leg
 
 BRANCHES = ("knee_up", "knee_down")
 _TOL = 1e-9
+_T = TypeVar("_T")
 
 
 def _as_points(p: np.ndarray | list, name: str) -> np.ndarray:
@@ -87,16 +91,31 @@ class DHLeg:
     upper_rad: np.ndarray
     hip_position_body: np.ndarray = field(repr=False)
     hip_rotation_body: np.ndarray = field(repr=False)
+    _closed: bool = field(init=False, repr=False, compare=False)
+    _params: tuple = field(init=False, repr=False, compare=False)
 
-    # ----------------------------------------------------------------- structure
-    @property
-    def closed_form(self) -> bool:
-        """Whether the closed-form IK applies (the paper's 3R insect-leg pattern)."""
-        return bool(
+    def __post_init__(self) -> None:
+        # The parameters are read once: the leg is treated as immutable (so is its model).
+        closed = bool(
             np.allclose(self.d_m, 0.0, atol=_TOL)
             and np.allclose(self.alpha_rad[1:], 0.0, atol=_TOL)
             and abs(abs(np.sin(self.alpha_rad[0])) - 1.0) < _TOL
         )
+        object.__setattr__(self, "_closed", closed)
+        a1, a2, a3 = (float(x) for x in self.a_m)
+        alpha1 = float(self.alpha_rad[0])
+        object.__setattr__(self, "_params", (a1, a2, a3, np.cos(alpha1), np.sin(alpha1)))
+
+    # ----------------------------------------------------------------- structure
+    @property
+    def closed_form(self) -> bool:
+        """Whether the closed-form IK applies (the paper's 3R insect-leg pattern).
+
+        Such a leg also has its forward kinematics, Jacobian and ``J' qd`` from the explicit
+        formulas (eqs. 2-4 and their derivatives, :func:`_closed_fk` and its neighbours);
+        any other DH leg uses the generic products of the DH transforms.
+        """
+        return self._closed
 
     @property
     def reach_m(self) -> float:
@@ -124,6 +143,13 @@ class DHLeg:
 
     def fk(self, q: np.ndarray) -> np.ndarray:
         """Foot position in the leg frame, m, (..., 3), from joint angles q (..., 3) rad."""
+        if self._closed:
+            q = _as_points(q, "q")
+            return _closed_fk(self._params, q)
+        return self._fk_generic(q)
+
+    def _fk_generic(self, q: np.ndarray) -> np.ndarray:
+        """:meth:`fk` from the product of the DH transforms (any DH leg)."""
         return self.transforms(q)[..., 2, :3, 3]
 
     def fk_body(self, q: np.ndarray) -> np.ndarray:
@@ -152,8 +178,16 @@ class DHLeg:
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """Foot Jacobian dp/dq in the leg frame, m/rad, (..., 3, 3) (column j = joint j).
 
-        Geometric: column j is ``z_{j-1} x (p - o_{j-1})``.
+        Closed form for the paper's leg; otherwise geometric: column j is
+        ``z_{j-1} x (p - o_{j-1})``.
         """
+        q = _as_points(q, "q")
+        if self._closed:
+            return _closed_jacobian(self._params, q)
+        return self._jacobian_generic(q)
+
+    def _jacobian_generic(self, q: np.ndarray) -> np.ndarray:
+        """:meth:`jacobian` from the joint axes and origins (any DH leg)."""
         q = _as_points(q, "q")
         z, o, p = self._axes_origins(q)
         cols = np.cross(z, p[..., None, :] - o)
@@ -168,6 +202,14 @@ class DHLeg:
 
         Leg frame. Used for ``qdd = J^-1 (p'' - J' qd)``.
         """
+        q = _as_points(q, "q")
+        qd = _as_points(qd, "qd")
+        if self._closed:
+            return _closed_jdot_qdot(self._params, q, qd)
+        return self._jdot_qdot_generic(q, qd)
+
+    def _jdot_qdot_generic(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """:meth:`jdot_qdot` from the velocities of the joint axes (any DH leg)."""
         q = _as_points(q, "q")
         qd = _as_points(qd, "qd")
         z, o, p = self._axes_origins(q)
@@ -295,6 +337,82 @@ class DHLeg:
         )
 
 
+# --------------------------------------------------------------------------- closed form
+# The paper's leg (d = 0, alpha_2 = alpha_3 = 0): with x = a2 c2 + a3 c23, y = a2 s2 + a3 s23
+# and r = a1 + x, the foot is p = Rz(theta_1) (r, ca y, sa y) (ca, sa: cos and sin of alpha_1;
+# ca = 0 for the paper's +-90 deg, kept so the formulas equal the DH product exactly), eqs. 2-4.
+# ``params`` is (a1, a2, a3, ca, sa): floats for one leg, or (M,) arrays of each point's leg.
+def _closed_trig(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The cosines and sines of theta_1, theta_2 and theta_2 + theta_3, each (3, ...)."""
+    angles = np.stack([q[..., 0], q[..., 1], q[..., 1] + q[..., 2]])
+    return np.cos(angles), np.sin(angles)
+
+
+def _closed_fk(params: tuple, q: np.ndarray) -> np.ndarray:
+    """Foot positions (..., 3), leg frame, of the paper's leg (eqs. 2-4)."""
+    a1, a2, a3, ca, sa = params
+    (c1, c2, c23), (s1, s2, s23) = _closed_trig(q)
+    x = a2 * c2 + a3 * c23
+    y = a2 * s2 + a3 * s23
+    r = a1 + x
+    out = np.empty(q.shape)
+    out[..., 0] = r * c1 - ca * y * s1
+    out[..., 1] = r * s1 + ca * y * c1
+    out[..., 2] = sa * y
+    return out
+
+
+def _closed_jacobian(params: tuple, q: np.ndarray) -> np.ndarray:
+    """Foot Jacobians dp/dq (..., 3, 3), leg frame, of the paper's leg."""
+    a1, a2, a3, ca, sa = params
+    (c1, c2, c23), (s1, s2, s23) = _closed_trig(q)
+    x3, y3 = a3 * c23, a3 * s23
+    x = a2 * c2 + x3
+    y = a2 * s2 + y3
+    r = a1 + x
+    out = np.empty((*q.shape, 3))
+    # column 1: Rz' (r, ca y) = (-p_y, p_x, 0)
+    out[..., 0, 0] = -(r * s1 + ca * y * c1)
+    out[..., 1, 0] = r * c1 - ca * y * s1
+    out[..., 2, 0] = 0.0
+    # columns 2 and 3: d(x, y)/dtheta_2 = (-y, x), d(x, y)/dtheta_3 = (-y3, x3)
+    out[..., 0, 1] = -y * c1 - ca * x * s1
+    out[..., 1, 1] = -y * s1 + ca * x * c1
+    out[..., 2, 1] = sa * x
+    out[..., 0, 2] = -y3 * c1 - ca * x3 * s1
+    out[..., 1, 2] = -y3 * s1 + ca * x3 * c1
+    out[..., 2, 2] = sa * x3
+    return out
+
+
+def _closed_jdot_qdot(params: tuple, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """``J'(q, qd) qd`` (..., 3), leg frame, of the paper's leg: p'' at zero joint acceleration.
+
+    With u = (r, ca y) and w1 = theta_1', p''_xy = Rz(theta_1) (u'' + 2 w1 S u' - w1^2 u)
+    (S the 90 deg rotation) and p''_z = sa y''; x'' and y'' at zero joint acceleration are
+    ``-(a2 (c2, s2) w2^2 + a3 (c23, s23) w23^2)`` with w2 = theta_2', w23 = theta_2' + theta_3'.
+    """
+    a1, a2, a3, ca, sa = params
+    (c1, c2, c23), (s1, s2, s23) = _closed_trig(q)
+    w1, w2 = qd[..., 0], qd[..., 1]
+    w23 = w2 + qd[..., 2]
+    x = a2 * c2 + a3 * c23
+    y = a2 * s2 + a3 * s23
+    r = a1 + x
+    xd = -a2 * s2 * w2 - a3 * s23 * w23
+    yd = a2 * c2 * w2 + a3 * c23 * w23
+    w2sq, w23sq, w1sq = w2 * w2, w23 * w23, w1 * w1
+    xdd = -a2 * c2 * w2sq - a3 * c23 * w23sq
+    ydd = -a2 * s2 * w2sq - a3 * s23 * w23sq
+    b0 = xdd - 2.0 * ca * w1 * yd - w1sq * r
+    b1 = ca * ydd + 2.0 * w1 * xd - w1sq * ca * y
+    out = np.empty(q.shape)
+    out[..., 0] = c1 * b0 - s1 * b1
+    out[..., 1] = s1 * b0 + c1 * b1
+    out[..., 2] = sa * ydd
+    return out
+
+
 def _wrap(angle: np.ndarray) -> np.ndarray:
     return (angle + np.pi) % (2.0 * np.pi) - np.pi
 
@@ -348,8 +466,36 @@ def dh_leg(robot: Robot, leg: Leg) -> DHLeg | None:
 LegKinematics = DHLeg | NumericLeg
 
 
+_PER_ROBOT: dict[int, tuple[weakref.ref, dict[str, Any]]] = {}
+
+
+def per_robot(robot: Robot, key: str, make: Callable[[], _T]) -> _T:
+    """``make()``, computed once per robot and key, kept until the robot is dropped.
+
+    What is kept is derived from the robot's model and legs, which are treated as immutable:
+    a robot whose Pinocchio model is changed in place after loading (its placements, limits
+    or inertias) must be loaded again (``load_robot``) for the change to be seen.
+    """
+    ident = id(robot)
+    entry = _PER_ROBOT.get(ident)
+    if entry is None or entry[0]() is not robot:
+
+        def forget(_ref: weakref.ref, ident: int = ident) -> None:
+            _PER_ROBOT.pop(ident, None)
+
+        entry = (weakref.ref(robot, forget), {})
+        _PER_ROBOT[ident] = entry
+    store = entry[1]
+    if key not in store:
+        store[key] = make()
+    return store[key]
+
+
 def leg_kinematics(robot: Robot) -> tuple[LegKinematics, ...]:
     """The kinematics of every leg of a robot, in leg order.
+
+    Read from the model once per robot and kept (see :func:`per_robot`: the model is treated
+    as immutable).
 
     Returns:
         Per leg, a :class:`DHLeg` where the leg is a 3R chain of the paper's closed-form DH
@@ -358,11 +504,129 @@ def leg_kinematics(robot: Robot) -> tuple[LegKinematics, ...]:
     Raises:
         ModelError: a leg's joint is neither revolute nor prismatic.
     """
+    return per_robot(robot, "leg_kinematics", lambda: _read_leg_kinematics(robot))
+
+
+def _read_leg_kinematics(robot: Robot) -> tuple[LegKinematics, ...]:
     out: list[LegKinematics] = []
     for leg in robot.legs:
         kin = dh_leg(robot, leg)
         out.append(kin if kin is not None and kin.closed_form else numeric_leg(robot, leg))
     return tuple(out)
+
+
+# --------------------------------------------------------------------------- all legs at once
+@dataclass(frozen=True, eq=False)
+class LegSet:
+    """Every leg of a robot whose legs are all closed-form DH legs, evaluated in one call.
+
+    Points of all legs are stacked along one axis (M,) with the leg of each point in ``leg``
+    (indices into ``kins``); the parameters of each point's leg are gathered, so the legs may
+    have different numbers of points. The results equal those of the legs' own methods (the
+    same formulas). Errors (a target out of reach, a joint limit) are raised by the failing
+    leg's own :meth:`DHLeg.ik` on its points, with its message.
+
+    Attributes:
+        kins: the legs, in leg order.
+    """
+
+    kins: tuple[DHLeg, ...]
+
+    @classmethod
+    def of(cls, kins: tuple[LegKinematics, ...]) -> LegSet | None:
+        """The set of ``kins``, or None unless every leg is a closed-form :class:`DHLeg`."""
+        if not kins or not all(isinstance(k, DHLeg) and k.closed_form for k in kins):
+            return None
+        return cls(tuple(kins))  # type: ignore[arg-type]
+
+    def __post_init__(self) -> None:
+        params = np.array([k._params for k in self.kins], dtype=float)  # (L, 5)
+        object.__setattr__(self, "_table", params)
+        object.__setattr__(
+            self, "_sign", np.sign(np.array([np.sin(k.alpha_rad[0]) for k in self.kins]))
+        )
+        object.__setattr__(self, "_lower", np.array([k.lower_rad for k in self.kins]))
+        object.__setattr__(self, "_upper", np.array([k.upper_rad for k in self.kins]))
+        object.__setattr__(self, "_hip", np.array([k.hip_position_body for k in self.kins]))
+        object.__setattr__(self, "_rot", np.array([k.hip_rotation_body for k in self.kins]))
+
+    def _params(self, leg: np.ndarray) -> tuple:
+        table = self._table[leg]  # type: ignore[attr-defined]
+        return tuple(table[:, i] for i in range(5))
+
+    def fk(self, q: np.ndarray, leg: np.ndarray) -> np.ndarray:
+        """Foot positions (M, 3), each in its leg's frame, m, of joint angles q (M, 3)."""
+        return _closed_fk(self._params(leg), q)
+
+    def fk_body(self, q: np.ndarray, leg: np.ndarray) -> np.ndarray:
+        """Foot positions (M, 3) in the body frame, m."""
+        rot = self._rot[leg]  # type: ignore[attr-defined]
+        return self._hip[leg] + np.einsum("mij,mj->mi", rot, self.fk(q, leg))  # type: ignore[attr-defined]
+
+    def jacobian(self, q: np.ndarray, leg: np.ndarray) -> np.ndarray:
+        """Foot Jacobians (M, 3, 3), leg frames, m/rad."""
+        return _closed_jacobian(self._params(leg), q)
+
+    def jdot_qdot(self, q: np.ndarray, qd: np.ndarray, leg: np.ndarray) -> np.ndarray:
+        """``J'(q, qd) qd`` (M, 3), leg frames, m/s^2."""
+        return _closed_jdot_qdot(self._params(leg), q, qd)
+
+    def ik(
+        self,
+        p_leg: np.ndarray,
+        leg: np.ndarray,
+        branch: str = "knee_up",
+        *,
+        time_s: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Closed-form inverse kinematics of targets (M, 3), each in its leg's frame.
+
+        As :meth:`DHLeg.ik` (joint limits checked); the first leg (in leg order) with a target
+        out of reach or a solution outside its limits raises its own error.
+        """
+        if branch not in BRANCHES:
+            raise InputError(f"unknown IK branch {branch!r}; valid: {', '.join(BRANCHES)}")
+        p = _as_points(p_leg, "p_leg")
+        a1, a2, a3, _, _ = self._params(leg)
+        sign_alpha = self._sign[leg]  # type: ignore[attr-defined]
+        theta1 = np.arctan2(p[:, 1], p[:, 0])
+        x = np.hypot(p[:, 0], p[:, 1]) - a1
+        y = p[:, 2] * sign_alpha
+        dist = np.hypot(x, y)
+        cos3 = (dist**2 - a2**2 - a3**2) / (2.0 * a2 * a3)
+        bad = np.abs(cos3) > 1.0 + 1e-12
+        if np.any(bad):
+            self._raise_first(p, leg, bad, branch, time_s)
+        knee = 1.0 if branch == "knee_up" else -1.0
+        theta3 = -knee * sign_alpha * np.arccos(np.clip(cos3, -1.0, 1.0))
+        theta2 = np.arctan2(y, x) - np.arctan2(a3 * np.sin(theta3), a2 + a3 * np.cos(theta3))
+        q = np.stack([theta1, _wrap(theta2), theta3], axis=-1)
+        outside = (q < self._lower[leg] - 1e-12) | (q > self._upper[leg] + 1e-12)  # type: ignore[attr-defined]
+        if np.any(outside):
+            self._raise_first(p, leg, np.any(outside, axis=-1), branch, time_s)
+        return q
+
+    def _raise_first(
+        self,
+        p: np.ndarray,
+        leg: np.ndarray,
+        bad: np.ndarray,
+        branch: str,
+        time_s: np.ndarray | None,
+    ) -> None:
+        first = int(np.min(leg[bad]))
+        mine = leg == first
+        times = None if time_s is None else np.asarray(time_s)[mine]
+        self.kins[first].ik(p[mine], branch, time_s=times)
+        raise AssertionError("unreachable: the leg's own IK must raise")  # pragma: no cover
+
+
+def leg_set(robot: Robot) -> LegSet | None:
+    """The robot's legs as one :class:`LegSet`, or None unless all are closed-form DH legs.
+
+    Kept per robot, like :func:`leg_kinematics`.
+    """
+    return per_robot(robot, "leg_set", lambda: LegSet.of(leg_kinematics(robot)))
 
 
 def pinocchio_foot_jacobian_body(robot: Robot, q: np.ndarray, leg: Leg) -> np.ndarray:
@@ -388,9 +652,12 @@ __all__ = [
     "IKSolution",
     "LegChain",
     "LegKinematics",
+    "LegSet",
     "NumericLeg",
     "dh_leg",
     "leg_kinematics",
+    "leg_set",
     "numeric_leg",
+    "per_robot",
     "pinocchio_foot_jacobian_body",
 ]

@@ -20,7 +20,7 @@ import numpy as np
 
 from hexdyn.errors import InputError, ParameterError
 from hexdyn.gait import GaitPattern, default_gait_name, gait_by_name
-from hexdyn.kinematics import LegKinematics, leg_kinematics
+from hexdyn.kinematics import LegKinematics, LegSet, leg_kinematics, leg_set, per_robot
 from hexdyn.model.robot import Robot
 from hexdyn.stance import default_plan, nominal_feet_body
 from hexdyn.trajectory import (
@@ -37,7 +37,12 @@ from hexdyn.trajectory import (
     quintic_through,
     sample_times,
 )
-from hexdyn.trajectory._legs import inverse_jacobians, leg_axes
+from hexdyn.trajectory._legs import (
+    SINGULAR_CONDITION,
+    _inverse_3x3,
+    inverse_jacobians,
+    leg_axes,
+)
 from hexdyn.trajectory.swing import middle_joint_velocities, swing_middle_points
 
 #: Planning methods of :func:`plan_motion`.
@@ -178,7 +183,8 @@ def plan_motion(
         JointLimitError, GaitError, ParameterError, InputError: bad options.
         TrajectoryError: a foot Jacobian is singular where a velocity must be mapped.
     """
-    plan = plan if plan is not None else default_plan(robot)
+    if plan is None:  # kept per robot, like its leg kinematics
+        plan = per_robot(robot, "default_plan", lambda: default_plan(robot))
     if method not in PLAN_METHODS:
         raise InputError(f"unknown planning method {method!r}; valid: {', '.join(PLAN_METHODS)}")
     if not robot.floating_base:
@@ -224,10 +230,15 @@ def plan_motion(
         support_time=pattern.support_duration_s(period),
         swing_time=pattern.swing_duration_s(period),
     )
-    planner = _plan_legs_reference if method == "reference" else _plan_legs_fast
-    legs, feet, q_jump, v_jump, residual = planner(
-        kins, touch_legs, schedule, body_motion, body, plan
-    )
+    if method == "reference":
+        legs, feet, q_jump, v_jump, residual = _plan_legs_reference(
+            kins, touch_legs, schedule, body_motion, body, plan
+        )
+    else:
+        legset = leg_set(robot) if kinematics is None else LegSet.of(tuple(kins))
+        legs, feet, q_jump, v_jump, residual = _plan_legs_fast(
+            kins, touch_legs, schedule, body_motion, body, plan, legset
+        )
     for kin, (joints_q, joints_v, joints_a) in zip(kins, legs, strict=True):
         q[:, list(kin.leg.idx_q)] = joints_q
         v[:, list(kin.leg.idx_v)] = joints_v
@@ -394,6 +405,62 @@ def _leg_phases(schedule: _Schedule, i: int) -> _LegPhases:
     return _LegPhases(sup, swg, sup_phase.ravel(), lifts, swing_of.ravel(), touchdowns)
 
 
+class _LegCalls:
+    """The fast planner's kinematics calls for every leg at once.
+
+    Each method takes and returns per-leg lists of arrays. With a
+    :class:`~hexdyn.kinematics.LegSet` the legs' arrays are stacked and evaluated in one call;
+    otherwise (numeric legs) each leg is called on its own.
+    """
+
+    def __init__(self, kins: Sequence[LegKinematics], legset: LegSet | None) -> None:
+        self.kins, self.legset = kins, legset
+
+    def _stack(self, arrays: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        sizes = [len(x) for x in arrays]
+        leg = np.repeat(np.arange(len(arrays)), sizes)
+        return np.concatenate(arrays), leg, np.cumsum(sizes)[:-1]
+
+    def ik(self, points: list[np.ndarray], branch: str, times: list[np.ndarray]) -> list:
+        if self.legset is None:
+            return [
+                kin.ik(p, branch, time_s=t)
+                for kin, p, t in zip(self.kins, points, times, strict=True)
+            ]
+        stacked, leg, cuts = self._stack(points)
+        q = self.legset.ik(stacked, leg, branch, time_s=np.concatenate(times))
+        return np.split(q, cuts)
+
+    def inverse(self, q: list[np.ndarray], times: list[np.ndarray]) -> list:
+        """Inverse foot Jacobians, as :func:`~hexdyn.trajectory._legs.inverse_jacobians`."""
+        if self.legset is not None:
+            stacked, leg, cuts = self._stack(q)
+            jac = self.legset.jacobian(stacked, leg)
+            inverse = _inverse_3x3(jac)
+            with np.errstate(invalid="ignore", over="ignore"):
+                bound = np.sqrt(
+                    np.sum(jac * jac, axis=(-2, -1)) * np.sum(inverse * inverse, axis=(-2, -1))
+                )
+            if np.all(bound <= SINGULAR_CONDITION):
+                return np.split(inverse, cuts)
+        # a numeric leg, or a Jacobian to look at closely: leg by leg (raises as they do)
+        return [
+            inverse_jacobians(kin, x, t) for kin, x, t in zip(self.kins, q, times, strict=True)
+        ]
+
+    def jdot(self, q: list[np.ndarray], qd: list[np.ndarray]) -> list:
+        if self.legset is None:
+            return [kin.jdot_qdot(x, y) for kin, x, y in zip(self.kins, q, qd, strict=True)]
+        stacked, leg, cuts = self._stack(q)
+        return np.split(self.legset.jdot_qdot(stacked, np.concatenate(qd), leg), cuts)
+
+    def fk_body(self, q: list[np.ndarray]) -> list:
+        if self.legset is None:
+            return [kin.fk_body(x) for kin, x in zip(self.kins, q, strict=True)]
+        stacked, leg, cuts = self._stack(q)
+        return np.split(self.legset.fk_body(stacked, leg), cuts)
+
+
 def _apply(matrices: np.ndarray, vectors: np.ndarray) -> np.ndarray:
     """``matrices @ vectors`` row by row: (N, 3, 3) and (N, 3) to (N, 3)."""
     return np.einsum("nij,nj->ni", matrices, vectors)
@@ -406,13 +473,16 @@ def _plan_legs_fast(
     body_motion: BodyMotion,
     body: BodyTrajectory,
     plan: GaitPlan,
+    legset: LegSet | None = None,
 ) -> _LegPlans:
     """Every leg's supports and swings together: a few vectorised kinematics calls per leg.
 
     Per leg: one inverse-kinematics call (support samples, or the paper mode's fit points,
     and every swing's lift-off, middle and touchdown), one Jacobian call, and in exact mode one
-    ``jdot_qdot`` call; the body is evaluated once for every extra instant of every leg, and
-    the swing quintics of all legs are solved and evaluated in one call each.
+    ``jdot_qdot`` call; with a :class:`~hexdyn.kinematics.LegSet` (every leg a closed-form DH
+    leg) each of these is one call for all legs. The body is evaluated once for every extra
+    instant of every leg, and the swing quintics of all legs are solved and evaluated in one
+    call each.
     """
     t, contact = schedule.t, schedule.contact
     n, n_legs = contact.shape
@@ -445,6 +515,9 @@ def _plan_legs_fast(
     legs = []
     ends = []  # per leg: the support states the swings join (q, qd at lift-off and touchdown)
     boundary = []  # per leg: the swing quintic's conditions
+    calls = _LegCalls(kins, legset)
+    # pass 1, per leg: the IK targets
+    prep = []
     for i, (kin, ph) in enumerate(zip(kins, phases, strict=True)):
         rotation = np.asarray(kin.hip_rotation_body, dtype=float)
         foothold = body_slice(per_leg * i, "position_world") + kin.leg_to_body(touch_legs[i])
@@ -472,37 +545,54 @@ def _plan_legs_fast(
         swing_times = np.concatenate([lifts, lifts + t_mid, touches])
         if paper:
             # the paper mode's fit points of every support phase, then the swings' points
-            m = len(ph.touchdowns)
-            fit_t = (ph.touchdowns[:, None] + fit_tau).ravel()
             fit_body = body_slice(per_leg * i + 3, "position_world")
             support_points = kin.body_to_leg(np.repeat(foothold, len(fit_tau), axis=0) - fit_body)
-            support_times = fit_t
+            support_times = (ph.touchdowns[:, None] + fit_tau).ravel()
         else:
             support_points = kin.body_to_leg(foothold[ph.sup_phase] - body.position_world[ph.sup])
             support_points = np.concatenate([support_points, p0, p1])
             support_times = np.concatenate([t_sup, lifts, touches])
-        n_support = len(support_points)
-        if plan.branch == swing_params.branch:
-            joints = kin.ik(
-                np.concatenate([support_points, swing_points]),
-                plan.branch,
-                time_s=np.concatenate([support_times, swing_times]),
-            )
-            q_support, q_swing = joints[:n_support], joints[n_support:]
-        else:
-            q_support = kin.ik(support_points, plan.branch, time_s=support_times)
-            q_swing = kin.ik(swing_points, swing_params.branch, time_s=swing_times)
+        prep.append(
+            (rotation, foothold, n_sampled, v_lift, v_touch, p0, p1, t_sup, lifts, touches,
+             swing_points, swing_times, support_points, support_times)
+        )
+    if plan.branch == swing_params.branch:
+        joints_all = calls.ik(
+            [np.concatenate([x[12], x[10]]) for x in prep],
+            plan.branch,
+            [np.concatenate([x[13], x[11]]) for x in prep],
+        )
+        q_supports = [q[: len(x[12])] for q, x in zip(joints_all, prep, strict=True)]
+        q_swings = [q[len(x[12]) :] for q, x in zip(joints_all, prep, strict=True)]
+    else:
+        q_supports = calls.ik([x[12] for x in prep], plan.branch, [x[13] for x in prep])
+        q_swings = calls.ik([x[10] for x in prep], swing_params.branch, [x[11] for x in prep])
+
+    # pass 2: inverse Jacobians where a foot velocity becomes joint velocities
+    cartesian = swing_params.middle_velocity == "cartesian"
+    ats, whens = [], []
+    for ph, x, q_support, q_swing in zip(phases, prep, q_supports, q_swings, strict=True):
         k = ph.n_swings
         q0, q_mid, q1 = q_swing[:k], q_swing[k : 2 * k], q_swing[2 * k :]
-
-        # inverse Jacobians where a foot velocity becomes joint velocities
-        cartesian = swing_params.middle_velocity == "cartesian"
+        lifts, touches = x[8], x[9]
         at = [q0, q1, q_mid] if cartesian else [q0, q1]
         when = [lifts, touches, lifts + t_mid] if cartesian else [lifts, touches]
         if not paper:
             at = [q_support, *at]
-            when = [support_times, *when]
-        inverse = inverse_jacobians(kin, np.concatenate(at), np.concatenate(when))
+            when = [x[13], *when]
+        ats.append(np.concatenate(at))
+        whens.append(np.concatenate(when))
+    inverses = calls.inverse(ats, whens)
+
+    # pass 3: joint velocities, the support's accelerations need J' qd
+    jdot_at = []
+    for i, (kin, ph) in enumerate(zip(kins, phases, strict=True)):
+        (rotation, foothold, n_sampled, v_lift, v_touch, p0, p1, t_sup, lifts, touches,
+         *_) = prep[i]
+        q_support, q_swing, inverse = q_supports[i], q_swings[i], inverses[i]
+        n_support = len(q_support)
+        k = ph.n_swings
+        q0, q_mid, q1 = q_swing[:k], q_swing[k : 2 * k], q_swing[2 * k :]
         inv_support = inverse[: 0 if paper else n_support]
         inv_swing = inverse[0 if paper else n_support :]
         qd0 = _apply(inv_swing[:k], v_lift)
@@ -516,6 +606,7 @@ def _plan_legs_fast(
         boundary.append((q0, qd0, q_mid, qd_mid, q1, qd1))
 
         if paper:
+            m = len(ph.touchdowns)
             q_fit = q_support.reshape(m, len(fit_tau), 3)
             fit = fit_polynomial(fit_tau, np.moveaxis(q_fit, 1, 0), int(plan.support_fit_degree))
             if n_sampled:
@@ -529,13 +620,13 @@ def _plan_legs_fast(
             )
             after = paired_poly_states(fit.coeffs[n_sampled + k :], np.zeros(k))
             ends.append((before.position, before.velocity, after.position, after.velocity))
+            jdot_at.append(None)
         else:
             n_sup = len(ph.sup)
             joints_q = q_support[:n_sup]
             v_support = -body.velocity_world[ph.sup] @ rotation
-            a_support = -body.acceleration_world[ph.sup] @ rotation
             joints_v = _apply(inv_support[:n_sup], v_support)
-            joints_a = _apply(inv_support[:n_sup], a_support - kin.jdot_qdot(joints_q, joints_v))
+            joints_a = None
             # the support states at the swings' ends: the same points as q0 and q1, mapped
             # with the support's IK branch
             q_before = q_support[n_sup : n_sup + k]
@@ -543,10 +634,20 @@ def _plan_legs_fast(
             qd_before = _apply(inv_support[n_sup : n_sup + k], v_lift)
             qd_after = _apply(inv_support[n_sup + k :], v_touch)
             ends.append((q_before, qd_before, q_after, qd_after))
+            jdot_at.append((joints_q, joints_v, inv_support[:n_sup], rotation))
+        legs.append([joints_q, joints_v, joints_a])
+        feet[ph.sup, i] = foothold[ph.sup_phase]
+    if not paper:
+        bias = calls.jdot([x[0] for x in jdot_at], [x[1] for x in jdot_at])  # type: ignore[index]
+        for i, ph in enumerate(phases):
+            _, _, inv, rotation = jdot_at[i]  # type: ignore[misc]
+            a_support = -body.acceleration_world[ph.sup] @ rotation
+            legs[i][2] = _apply(inv, a_support - bias[i])
+    for i, ph in enumerate(phases):
+        joints_q, joints_v, joints_a = legs[i]
         leg_q, leg_v, leg_a = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
         leg_q[ph.sup], leg_v[ph.sup], leg_a[ph.sup] = joints_q, joints_v, joints_a
-        feet[ph.sup, i] = foothold[ph.sup_phase]
-        legs.append((leg_q, leg_v, leg_a))
+        legs[i] = (leg_q, leg_v, leg_a)
 
     # every swing of every leg: one quintic solve, one evaluation
     swings = [np.concatenate(parts) for parts in zip(*boundary, strict=True)]
@@ -564,17 +665,19 @@ def _plan_legs_fast(
         np.concatenate([coeffs, coeffs]),
         np.concatenate([np.zeros(n_all), np.full(n_all, swing_time)]),
     )
-    row = 0
-    for i, (kin, ph) in enumerate(zip(kins, phases, strict=True)):
-        rows = slice(row, row + len(ph.swg))
-        row += len(ph.swg)
+    bounds = np.cumsum([0] + [len(ph.swg) for ph in phases])
+    swing_feet = calls.fk_body(
+        [states.position[bounds[i] : bounds[i + 1]] for i in range(len(phases))]
+    )
+    for i, ph in enumerate(phases):
+        rows = slice(bounds[i], bounds[i + 1])
         leg_q, leg_v, leg_a = legs[i]
         leg_q[ph.swg], leg_v[ph.swg], leg_a[ph.swg] = (
             states.position[rows],
             states.velocity[rows],
             states.acceleration[rows],
         )
-        feet[ph.swg, i] = body.position_world[ph.swg] + kin.fk_body(states.position[rows])
+        feet[ph.swg, i] = body.position_world[ph.swg] + swing_feet[i]
         if ph.n_swings:
             mine = np.r_[first[i] : first[i + 1], n_all + first[i] : n_all + first[i + 1]]
             q_before, qd_before, q_after, qd_after = ends[i]

@@ -13,10 +13,20 @@ the foot forces balance the whole body (gravity and the inertia of the trunk and
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
-from hexdyn.dynamics import DynamicsTerms, compute_dynamics_terms
-from hexdyn.errors import InputError
+import numpy as np
+import pinocchio as pin
+
+from hexdyn.dynamics import (
+    QUATERNION_NORM_TOL,
+    DynamicsTerms,
+    _cached_data,
+    _quaternion_slices,
+    compute_dynamics_terms,
+)
+from hexdyn.errors import InputError, ModelError
+from hexdyn.kinematics import per_robot
 from hexdyn.model.robot import Robot
 
 TERM_NAMES = ("M", "H", "G", "F")
@@ -202,6 +212,10 @@ def joint_torques(
         >>> tau.shape, sorted(terms)
         ((18,), ['F', 'G', 'H', 'M'])
     """
+    if method == "fast":  # one state: the lean path (None for a batch or a failed check)
+        one = _one_state(robot, q, v, a, foot_forces)
+        if one is not None:
+            return one
     q_shape = np.shape(q)
     single = len(q_shape) == 1
     if len(q_shape) in (1, 2):
@@ -225,6 +239,90 @@ def joint_torques(
         base_residual=parts.base_residual[0],
         joint_names=parts.joint_names,
     )
+
+
+# --------------------------------------------------------------------------- one state
+class _Layout:
+    """What a single torque query reads from the robot, gathered once per robot."""
+
+    def __init__(self, robot: Robot) -> None:
+        model = robot.model
+        self.joints = _as_slice(robot.idx_v_joints)
+        self.base = _as_slice(_base_rows(robot))
+        self.feet = [leg.foot_frame_id for leg in robot.legs]
+        self.joint_names = robot.joint_names
+        self.quaternions = [start for _, start in _quaternion_slices(model)]
+        self.nq, self.nv, self.n_legs = model.nq, model.nv, robot.n_legs
+
+
+def _as_slice(index: np.ndarray) -> slice | np.ndarray:
+    """A run of consecutive indices as a slice (a view, not a copy), else the indices."""
+    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
+        return slice(int(index[0]), int(index[0]) + index.size)
+    return index
+
+
+def _one_state(
+    robot: Robot, q: object, v: object, a: object, foot_forces: object
+) -> tuple[np.ndarray, TorqueTerms] | None:
+    """:func:`joint_torques` of one state, fast method: the Pinocchio calls and nothing else.
+
+    RNEA, nonlinear effects, generalized gravity, the joint Jacobians and every foot's frame
+    Jacobian, on a ``pinocchio.Data`` kept per model and thread; the inputs are checked once.
+    Returns None when a check fails (or cannot be decided quickly, e.g. values whose sum
+    overflows): the general path then checks again and raises with its messages.
+    """
+    layout: _Layout = per_robot(robot, "torque_layout", lambda: _Layout(robot))
+    try:
+        q_arr = np.asarray(q, dtype=float)
+        v_arr = np.asarray(v, dtype=float)
+        a_arr = np.asarray(a, dtype=float)
+        forces = np.asarray(foot_forces, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    if (
+        q_arr.shape != (layout.nq,)
+        or v_arr.shape != (layout.nv,)
+        or a_arr.shape != (layout.nv,)
+        or forces.shape != (layout.n_legs, 3)
+    ):
+        return None
+    # NaN and inf propagate into the sums (so would an overflow, near 1e308: the slow path)
+    add = np.add.reduce
+    if not math.isfinite(float(add(q_arr) + add(v_arr) + add(a_arr) + add(forces, axis=None))):
+        return None
+    for start in layout.quaternions:
+        quaternion = q_arr[start : start + 4]
+        if abs(math.sqrt(float(quaternion @ quaternion)) - 1.0) > QUATERNION_NORM_TOL:
+            return None
+    model = robot.model
+    data = _cached_data(model)
+    world = pin.LOCAL_WORLD_ALIGNED
+    try:
+        rnea = pin.rnea(model, data, q_arr, v_arr, a_arr)
+        nle = pin.nonLinearEffects(model, data, q_arr, v_arr)
+        gravity = pin.computeGeneralizedGravity(model, data, q_arr)
+        pin.computeJointJacobians(model, data, q_arr)
+        contact = np.zeros(layout.nv)
+        for frame, force in zip(layout.feet, forces, strict=True):
+            contact += pin.getFrameJacobian(model, data, frame, world)[:3].T @ force
+    except (RuntimeError, ValueError, TypeError) as exc:
+        raise ModelError(
+            f"Pinocchio failed computing the dynamics terms of {model.name!r} (fast method): "
+            f"{exc}"
+        ) from exc
+    joints, base = layout.joints, layout.base
+    inertial = rnea - nle
+    nonlinear = nle - gravity
+    parts = TorqueTerms(
+        M=inertial[joints],
+        H=nonlinear[joints],
+        G=gravity[joints],
+        F=-contact[joints],
+        base_residual=rnea[base] - contact[base],
+        joint_names=layout.joint_names,
+    )
+    return parts.total(), parts
 
 
 __all__ = ["TERM_NAMES", "TorqueTerms", "joint_torques", "torques_from_terms"]
