@@ -88,6 +88,23 @@ def test_qp_forces_lie_in_their_cones(qp):
     assert np.all(tangential <= 0.5 * f[:, 2] + 1e-9)
 
 
+def test_qp_forces_respect_binding_cones_and_bounds(robot):
+    # mu = 0.03 is below the 0.034 the body's ramps need, and 6 N <= f_z <= 17 N squeezes the
+    # corner legs (3.8 N at the least) and the middle leg (19.7 N): constraints must bind
+    mu, f_min, f_max = 0.03, 6.0, 17.0
+    options = ForceOptions(model="qp", mu=mu, f_min_N=f_min, f_max_N=f_max)
+    result = analyze(robot, forces=options)
+    f = result.foot_forces[result.contact]
+    tangential = np.linalg.norm(f[:, :2], axis=1)
+    # the inner 4-facet pyramid lies inside the circular cone of the same mu
+    assert np.all(tangential <= mu * f[:, 2] + 1e-7)
+    assert np.all(f[:, 2] >= f_min - 1e-7) and np.all(f[:, 2] <= f_max + 1e-7)
+    assert np.isclose(f[:, 2], f_max, atol=1e-6).any()
+    assert np.isclose(f[:, 2], f_min, atol=1e-6).any()
+    assert (result.force_status == "unbalanced").any()
+    assert np.all(np.isfinite(result.foot_forces))
+
+
 def test_rnea_equals_m_qdd_plus_h_plus_g_at_every_sample(robot, qp):
     model, data = robot.model, robot.model.createData()
     joints = robot.idx_v_joints
@@ -230,3 +247,14 @@ def test_sizing_numbers_per_joint(qp):
     power = qp.tau[:, column] * qp.v[:, v_index]
     assert femur["peak_power"] == pytest.approx(np.abs(power).max())
     assert femur["peak_speed"] == pytest.approx(np.abs(qp.v[:, v_index]).max())
+
+
+def test_json_writes_non_finite_numbers_as_null(tmp_path, qp):
+    import dataclasses
+    import json
+
+    from hexdyn.report import write_json
+
+    flight = dataclasses.replace(qp, stability_margin=np.full(len(qp.t), -np.inf))
+    path = write_json(flight, tmp_path / "s.json")
+    assert json.loads(path.read_text())["min_stability_margin_m"] is None

@@ -16,6 +16,25 @@ from hexdyn.cli import main
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def test_an_unwritable_out_fails_before_any_work(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    assert main(["analyze", "--out", str(blocker / "sub")]) == 2
+    captured = capsys.readouterr()
+    assert "cannot create the output folder" in captured.err
+    assert "planned" not in captured.err  # nothing was computed
+
+
+def test_results_are_readable_by_others(tmp_path):
+    import os
+
+    assert main(["analyze", "--out", str(tmp_path), "--rate", "20", "--quiet", "--no-figures"]) == 0
+    mask = os.umask(0)
+    os.umask(mask)
+    for name in ("timeseries.csv", "summary.json", "analysis.npz"):
+        assert (tmp_path / name).stat().st_mode & 0o777 == 0o666 & ~mask
+
+
 def test_analyze_writes_series_summary_and_figures(tmp_path, capsys):
     assert main(["analyze", "--out", str(tmp_path), "--rate", "50", "--quiet"]) == 0
     out = capsys.readouterr().out
@@ -68,10 +87,15 @@ def test_urdf_renders_a_variant(tmp_path):
         (["info", "--urdf", "missing.urdf"], r"does not exist"),
         (["urdf", "--set", "tibia_length=-1"], r"'tibia_length' = -1 must be > 0"),
         (["urdf", "--set", "nonsense"], r"expected NAME=VALUE"),
+        (["urdf", "--xacro", "missing.xacro"], r"xacro file missing.xacro does not exist"),
+        (["urdf", "-o", "/proc/no/such.urdf"], r"cannot write /proc/no/such.urdf"),
+        (["paper", "--legs", "missing.toml"], r"leg map missing.toml does not exist"),
+        (["tables", "--out", "/etc/hostname"], r"is a file, not a folder"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(argv, message, capsys, tmp_path):
-    code = main([*argv, *(["--out", str(tmp_path)] if argv[0] == "analyze" else [])])
+    needs_out = argv[0] in ("analyze", "paper") and "--out" not in argv
+    code = main([*argv, *(["--out", str(tmp_path)] if needs_out else [])])
     err = capsys.readouterr().err
     assert code == 2
     assert re.search(message, err), err
@@ -80,9 +104,9 @@ def test_bad_input_is_one_line_and_exit_2(argv, message, capsys, tmp_path):
 
 
 def test_the_installed_command_runs(tmp_path):
-    result = subprocess.run(
-        [sys.executable, "-m", "hexdyn.cli", "info"], capture_output=True, text=True, check=False
-    )
+    script = Path(sys.executable).parent / "hexdyn"
+    assert script.exists(), "the hexdyn console script is installed beside the interpreter"
+    result = subprocess.run([str(script), "info"], capture_output=True, text=True, check=False)
     assert result.returncode == 0, result.stderr
     assert "6 legs" in result.stdout
 

@@ -41,7 +41,7 @@ from hexdyn.trajectory import (
 ALL_GAITS = [(n, name) for n, table in GAITS.items() for name in table]
 
 # ----------------------------------------------------------------------------- the paper
-# Table 3 as printed, with a_14 corrected from 5.296 to 5.926 (reproduction notes).
+# Table 3 as printed, with a_14 corrected from 5.296 to 5.926 (docs/paper-reproduction.md).
 TABLE3_DEG = np.array(
     [
         [110.0, 0.0, -2.667, -11.259, 5.926, -0.790],
@@ -66,8 +66,8 @@ PAPER_TABLE4_DEG = np.array(
         [-62.03, 3.50, -33.19, 39.92, -22.1, 6.19, -0.69],
     ]
 )
-# Boundary conditions recovered in reproduction-notes.md: (angle deg, velocity deg/s) at
-# t = 0, 1.5, 3 s for joints 1, 2, 3.
+# Boundary conditions recovered from Table 3's coefficients (docs/paper-reproduction.md):
+# (angle deg, velocity deg/s) at t = 0, 1.5, 3 s for joints 1, 2, 3.
 SWING_T_S = (0.0, 1.5, 3.0)
 BC_START = (np.array([110.0, -20.8, -61.8]), np.zeros(3))
 BC_MIDDLE = (np.array([90.0, -10.111, -61.36]), np.array([-24.0, 6.0, 0.25]))
@@ -98,7 +98,7 @@ def test_table3_from_the_boundary_conditions_to_its_printed_digits():
 
 
 def test_table3_joint2_to_every_printed_digit_within_the_rounding_of_its_conditions():
-    # -10.1109 deg and 5.9995 deg/s print as the notes' -10.111 deg and 6.0 deg/s.
+    # -10.1109 deg and 5.9995 deg/s print as -10.111 deg and 6.0 deg/s.
     coeffs = quintic_through(0.0, -20.8, 0.0, 1.5, -10.1109, 5.9995, 3.0, -20.8, 0.0)
     assert np.all(np.abs(coeffs - TABLE3_DEG[1]) <= TABLE3_HALF_UNIT[1])
 
@@ -463,7 +463,7 @@ def test_sample_times_rejects_bad_rates(rate):
 
 
 # ============================================================================= part 2: legs
-# The paper's leg-frame foot positions (reproduction notes): support line y = 0.193 m,
+# The paper's leg-frame foot positions (docs/paper-reproduction.md): support line y = 0.193 m,
 # z = -0.14 m, stroke 0.14 m; middle of the swing (0, 0.230, -0.115) m.
 SUPPORT_Y_M = 0.193
 SUPPORT_Z_M = -0.14
@@ -512,8 +512,8 @@ def test_paper_swing_is_close_to_table3(kinematics):
     np.testing.assert_allclose(coeffs_deg, TABLE3_DEG, atol=0.25)
 
 
-def test_paper_swing_apex_is_the_notes(kinematics):
-    # reproduction notes: lift 0.025 m at mid-swing, peak 0.0271 m at t = 1.77 s, 3.7 cm outward
+def test_paper_swing_apex_is_the_papers(kinematics):
+    # the paper's swing: lift 0.025 m at mid-swing, peak 0.0271 m at t = 1.77 s, 3.7 cm outward
     kin = kinematics[0]
     tau = np.linspace(0.0, SWING_S, 3001)
     swing = plan_swing(kin, *_back_front(kin), SWING_S, tau)
@@ -704,7 +704,7 @@ def test_paper_support_reproduces_table4(kinematics, paper_body):
     np.testing.assert_allclose(np.diff(support.fit_t_s), 0.1)  # 30 intervals over 3 s
     q_table4 = np.stack([npoly.polyval(t, c) for c in PAPER_TABLE4_DEG], axis=1)
     exact = plan_support_exact(kin, t, foothold, paper_body)
-    # notes: the printed table is off from exact IK by up to 1.72 deg (joint 2 at t = 3 s)
+    # the printed table is off from exact IK by up to 1.72 deg (joint 2 at t = 3 s)
     assert np.abs(q_table4 - np.degrees(exact.q)).max() == pytest.approx(1.72, abs=0.01)
     # hexdyn's degree-6 fit stays within 0.11 deg of exact IK; the foot slips < 0.5 mm
     assert np.degrees(np.abs(support.q - exact.q)).max() < 0.11
@@ -781,7 +781,7 @@ def test_coefficient_tables_in_the_papers_layout(robot):
     assert tables.swing_deg.shape == (3, 6)
     assert tables.support_deg.shape == (3, 7)
     assert (tables.swing_time_s, tables.support_time_s) == (3.0, 3.0)
-    # the six conditions of each quintic: the notes' angles (rounded there) and velocities
+    # the six conditions of each quintic: Table 3's recovered angles (rounded) and velocities
     start, middle, end = (tables.swing_conditions_deg[:, k] for k in range(3))
     np.testing.assert_allclose(start[:, 0], BC_START[0], atol=0.07)
     np.testing.assert_allclose(middle[:, 0], BC_MIDDLE[0], atol=0.005)

@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -35,6 +36,22 @@ def _add_robot_options(parser: argparse.ArgumentParser) -> None:
         metavar="FILE",
         help="leg map (TOML): feet, leg order, stance; see docs/legmap.md",
     )
+
+
+def _output_dir(path: str | Path) -> Path:
+    """The output folder, created now so that a bad ``--out`` fails before any work."""
+    from hexdyn.errors import OutputError
+
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"--out {out} is a file, not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"cannot create the output folder {out}: {exc.strerror}") from exc
+    if not os.access(out, os.W_OK):
+        raise OutputError(f"cannot write into the output folder {out}")
+    return out
 
 
 def _load(args: argparse.Namespace) -> Robot:
@@ -71,6 +88,10 @@ def _cmd_urdf(args: argparse.Namespace) -> int:
     from hexdyn.model.params import parse_assignment, render_urdf, write_urdf
 
     overrides = dict(parse_assignment(item) for item in args.set or [])
+    if args.xacro is not None and not args.xacro.is_file():
+        from hexdyn.errors import ModelError
+
+        raise ModelError(f"xacro file {args.xacro} does not exist")
     text = render_urdf(overrides, xacro_path=args.xacro)
     if args.output is None:
         sys.stdout.write(text)
@@ -151,6 +172,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     options = ForceOptions(
         model=args.force_model, mu=args.mu, n_facets=args.facets, solver=args.solver
     )
+    out = _output_dir(args.out)
     robot = _load(args)
     gait = _gait(args, robot)
     plan = _plan(args, robot)
@@ -168,7 +190,6 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         forces=options,
         progress=None if args.quiet else _progress,
     )
-    out = Path(args.out)
     written = [
         write_csv(result, out / "timeseries.csv"),
         write_json(result, out / "summary.json"),
@@ -192,14 +213,16 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
 def _cmd_paper(args: argparse.Namespace) -> int:
     import json
 
+    from hexdyn.fileio import atomic_write
     from hexdyn.report.paper import comparison_rows, format_rows, paper_analysis
 
-    rows = comparison_rows(paper_analysis())
+    out = _output_dir(args.out)
+    robot = _load(args)
+    rows = comparison_rows(paper_analysis(robot))
     print(format_rows(rows))
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     path = out / "paper.json"
-    path.write_text(json.dumps(rows, indent=2) + "\n", encoding="utf-8")
+    with atomic_write(path) as handle:
+        handle.write(json.dumps(rows, indent=2) + "\n")
     print(f"wrote {path}; differences are explained in docs/paper-reproduction.md", file=sys.stderr)
     return 0
 
@@ -207,10 +230,12 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 def _cmd_tables(args: argparse.Namespace) -> int:
     import csv
 
+    from hexdyn.fileio import atomic_write
     from hexdyn.kinematics import leg_kinematics
     from hexdyn.stance import default_plan, nominal_feet_body
     from hexdyn.trajectory import PAPER_RAMP_FRACTION, coefficient_tables
 
+    out = _output_dir(args.out)
     robot = _load(args)
     plan = default_plan(robot)
     kin = leg_kinematics(robot)[robot.leg(args.leg).number - 1]
@@ -231,19 +256,16 @@ def _cmd_tables(args: argparse.Namespace) -> int:
         swing=plan.swing,
     )
     print(tables.to_text())
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     rows = tables.rows()
-    with (out / "tables.csv").open("w", newline="", encoding="utf-8") as handle:
+    with atomic_write(out / "tables.csv") as handle:
         csv.writer(handle).writerows(rows)
     header, body = rows[0], rows[1:]
     markdown = ["| " + " | ".join(map(str, header)) + " |", "|" + "---|" * len(header)]
     for row in body:
         cells = [f"{x:.4f}" if isinstance(x, float) else str(x) for x in row]
         markdown.append("| " + " | ".join(cells) + " |")
-    (out / "tables.md").write_text(
-        "```\n" + tables.to_text() + "\n```\n\n" + "\n".join(markdown) + "\n", encoding="utf-8"
-    )
+    with atomic_write(out / "tables.md") as handle:
+        handle.write("```\n" + tables.to_text() + "\n```\n\n" + "\n".join(markdown) + "\n")
     print(f"wrote {out / 'tables.csv'} and {out / 'tables.md'}", file=sys.stderr)
     return 0
 
@@ -272,8 +294,6 @@ def build_parser() -> argparse.ArgumentParser:
 
     info = sub.add_parser("info", help="summarize a robot and solve each leg's IK once")
     _add_robot_options(info)
-    info.add_argument("--reach", type=float, default=0.193, help="lateral foot offset, m")
-    info.add_argument("--depth", type=float, default=0.14, help="foot depth below the hip, m")
     info.set_defaults(func=_cmd_info)
 
     urdf = sub.add_parser("urdf", help="render the parametric hexapod's xacro to URDF")
@@ -354,13 +374,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     replay.set_defaults(func=_cmd_replay)
 
-    for register in _EXTRA_COMMANDS:
-        register(sub, _add_robot_options)
     return parser
-
-
-#: Commands contributed by other modules: ``register(subparsers, add_robot_options)``.
-_EXTRA_COMMANDS: list[Callable[[argparse._SubParsersAction, Callable], None]] = []
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -373,11 +387,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         message = str(exc).strip().replace("\n", " ")
         print(f"hexdyn {args.command}: error: {message}", file=sys.stderr)
         return EXIT_USAGE
+    except BrokenPipeError:  # output piped into `head` and closed early
+        return 0
+    except OSError as exc:  # a file or folder the command was pointed at
+        where = f" {exc.filename}" if exc.filename else ""
+        print(f"hexdyn {args.command}: error:{where}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except MemoryError:
+        print(
+            f"hexdyn {args.command}: error: out of memory; lower --rate or --cycles",
+            file=sys.stderr,
+        )
+        return EXIT_USAGE
     except KeyboardInterrupt:
         print(f"hexdyn {args.command}: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:  # output piped into `head` and closed early
-        return 0
 
 
 if __name__ == "__main__":  # pragma: no cover

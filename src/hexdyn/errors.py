@@ -110,6 +110,10 @@ class InfeasibleContact(HexdynError):
     """
 
 
+class OutputError(HexdynError):
+    """A result file cannot be written (folder missing and not creatable, no permission, ...)."""
+
+
 class ViewerError(HexdynError):
     """The Meshcat replay cannot start or export (not installed, no free port, ...)."""
 
@@ -123,6 +127,7 @@ __all__ = [
     "JointLimitError",
     "KinematicsError",
     "ModelError",
+    "OutputError",
     "ParameterError",
     "SolverError",
     "TrajectoryError",

@@ -8,14 +8,13 @@ All values are SI (m, kg, kg m^2, N m, rad/s) and radians.
 from __future__ import annotations
 
 import math
-import os
 import re
-import tempfile
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from pathlib import Path
 
 from hexdyn.errors import ModelError, ParameterError
+from hexdyn.fileio import atomic_write
 from hexdyn.resources import default_xacro_path
 
 _XACRO_NS = "{http://www.ros.org/wiki/xacro}"
@@ -224,15 +223,8 @@ def render_urdf(
 def write_urdf(text: str, path: Path | str) -> Path:
     """Write URDF text atomically (temporary file, then rename) and return the path."""
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_write(target) as handle:
+        handle.write(text)
     return target
 
 

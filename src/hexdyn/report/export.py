@@ -2,32 +2,15 @@
 
 from __future__ import annotations
 
-import csv
+import io
 import json
-import os
-import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 import numpy as np
 
+from hexdyn.fileio import atomic_write
 from hexdyn.result import TERM_KEYS, GaitAnalysis
-
-
-@contextmanager
-def _atomic(path: Path, mode: str = "w") -> Iterator[IO]:
-    """Write to a temporary file beside ``path`` and rename it over ``path`` when done."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, mode, newline="" if "b" not in mode else None) as handle:
-            yield handle
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def time_series_columns(analysis: GaitAnalysis) -> tuple[list[str], np.ndarray]:
@@ -69,19 +52,35 @@ def write_csv(analysis: GaitAnalysis, path: str | Path) -> Path:
     """Write the time series, one row per sample, with a ``force_status`` column. Returns path."""
     target = Path(path)
     names, table = time_series_columns(analysis)
-    with _atomic(target) as handle:
-        writer = csv.writer(handle)
-        writer.writerow([*names, "force_status"])
-        for row, status in zip(table, analysis.force_status, strict=True):
-            writer.writerow([*(f"{x:.10g}" for x in row), status])
+    buffer = io.StringIO()
+    np.savetxt(buffer, table, fmt="%.10g", delimiter=",")
+    rows = buffer.getvalue().splitlines()
+    with atomic_write(target) as handle:
+        handle.write(",".join([*names, "force_status"]) + "\n")
+        for row, status in zip(rows, analysis.force_status, strict=True):
+            handle.write(f"{row},{status}\n")
     return target
 
 
+def _finite_or_none(value: Any) -> Any:
+    """JSON has no inf or NaN: write them as null (e.g. the margin of a flight phase)."""
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    if isinstance(value, (float, np.floating)) and not np.isfinite(value):
+        return None
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
 def write_json(analysis: GaitAnalysis, path: str | Path) -> Path:
-    """Write :meth:`GaitAnalysis.summary` as JSON. Returns the path."""
+    """Write :meth:`GaitAnalysis.summary` as JSON (non-finite numbers as null). Returns path."""
     target = Path(path)
-    with _atomic(target) as handle:
-        json.dump(analysis.summary(), handle, indent=2, allow_nan=False, default=_default)
+    summary = _finite_or_none(analysis.summary())
+    with atomic_write(target) as handle:
+        json.dump(summary, handle, indent=2, allow_nan=False)
         handle.write("\n")
     return target
 
@@ -107,16 +106,6 @@ def write_npz(analysis: GaitAnalysis, path: str | Path) -> Path:
     }
     for key in TERM_KEYS:
         arrays[f"tau_{key}"] = analysis.tau_terms[key]
-    with _atomic(target, "wb") as handle:
+    with atomic_write(target, "wb") as handle:
         np.savez_compressed(handle, **arrays)
     return target
-
-
-def _default(value: object) -> object:
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    raise TypeError(f"cannot write {type(value).__name__} as JSON")

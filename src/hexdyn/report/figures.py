@@ -11,21 +11,29 @@ Times are measured from the start of the phase shown, as in the paper.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from hexdyn.fileio import atomic_write
 from hexdyn.result import GaitAnalysis
 
 JOINT_LABELS = ("joint 1", "joint 2", "joint 3")
 
 
-def _pyplot():
-    import matplotlib
+def _figure(figsize: tuple[float, float]) -> Any:
+    """A matplotlib Figure drawn off-screen, without pyplot.
 
-    matplotlib.use("Agg")  # files only; no display needed
-    import matplotlib.pyplot as plt
+    The process's backend and any open figures (a notebook's) are left alone.
+    """
+    from matplotlib.figure import Figure
 
-    return plt
+    return Figure(figsize=figsize)
+
+
+def _save(fig: Any, path: Path) -> None:
+    with atomic_write(path, "wb") as handle:
+        fig.savefig(handle, format="png", dpi=110)
 
 
 def _first_phase(analysis: GaitAnalysis, leg: int, support: bool) -> np.ndarray:
@@ -49,9 +57,9 @@ def _leg_columns(analysis: GaitAnalysis, leg: int) -> list[int]:
 
 def figure_foot_forces(analysis: GaitAnalysis, path: Path) -> Path:
     """Fig. 5: |f| and f_z of the legs supporting at t = 0, over their support phase."""
-    plt = _pyplot()
     legs = np.flatnonzero(analysis.contact[0])
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig = _figure(figsize=(7, 4))
+    ax = fig.subplots()
     for i in legs:
         rows = _first_phase(analysis, int(i), support=True)
         t = analysis.t[rows] - analysis.t[rows[0]]
@@ -65,14 +73,12 @@ def figure_foot_forces(analysis: GaitAnalysis, path: Path) -> Path:
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, ncol=2)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path)
     return path
 
 
 def figure_swing_terms(analysis: GaitAnalysis, side: str, path: Path) -> Path:
     """Figs. 6 (left) and 7 (right): M, H and G torque parts during a swing, joints 1-3."""
-    plt = _pyplot()
     candidates = [i for i, leg in enumerate(analysis.robot.legs) if leg.side == side]
     if not candidates:
         candidates = list(range(analysis.robot.n_legs))
@@ -81,7 +87,8 @@ def figure_swing_terms(analysis: GaitAnalysis, side: str, path: Path) -> Path:
     rows = _first_phase(analysis, i, support=False)
     cols = _leg_columns(analysis, i)[:3]
     t = analysis.t[rows] - analysis.t[rows[0]] if rows.size else np.array([])
-    fig, axes = plt.subplots(1, len(cols), figsize=(11, 3.6), sharex=True)
+    fig = _figure(figsize=(11, 3.6))
+    axes = fig.subplots(1, len(cols), sharex=True)
     for ax, col, label in zip(np.atleast_1d(axes), cols, JOINT_LABELS, strict=False):
         for key, style in (("M", "-"), ("H", "-."), ("G", "--")):
             ax.plot(t, analysis.tau_terms[key][rows, col], style, label=f"{key}-term")
@@ -94,18 +101,17 @@ def figure_swing_terms(analysis: GaitAnalysis, side: str, path: Path) -> Path:
     number = 6 if side == "left" else 7
     fig.suptitle(f"Swing of leg {leg.number} ({leg.name}): M, H and G terms (Fig. {number})")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path)
     return path
 
 
 def figure_support_torques(analysis: GaitAnalysis, path: Path) -> Path:
     """Fig. 8: joint torques of every leg during its (first complete) support phase."""
-    plt = _pyplot()
     n = analysis.robot.n_legs
     ncols = 2
     nrows = int(np.ceil(n / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(10, 2.6 * nrows), sharex=True, sharey=True)
+    fig = _figure(figsize=(10, 2.6 * nrows))
+    axes = fig.subplots(nrows, ncols, sharex=True, sharey=True)
     for i, ax in enumerate(np.atleast_1d(axes).ravel()):
         if i >= n:
             ax.set_visible(False)
@@ -125,8 +131,7 @@ def figure_support_torques(analysis: GaitAnalysis, path: Path) -> Path:
         ax.set_ylabel("torque (N·m)")
     fig.suptitle(f"Support torques, {analysis.gait}, {analysis.force_model} model (Fig. 8)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path)
     return path
 
 

@@ -12,20 +12,30 @@ from typing import Any
 
 import numpy as np
 
+from hexdyn.model.robot import Robot
 from hexdyn.result import GaitAnalysis
 
 MIDDLE_LEGS = (3, 4)
 CORNER_LEGS = (1, 2, 5, 6)
 
 
-def paper_analysis(rate_hz: float = 100.0) -> GaitAnalysis:
-    """The paper's configuration, analyzed (default hexapod, tripod, paper forces and fits)."""
-    from hexdyn.analysis import analyze
-    from hexdyn.motion import GaitPlan
+def paper_analysis(robot: Robot | None = None, rate_hz: float = 100.0) -> GaitAnalysis:
+    """The paper's configuration, analyzed: tripod, the paper's forces and support fits.
 
-    return analyze(
-        None, "tripod", force_model="paper", rate_hz=rate_hz, plan=GaitPlan(support_mode="paper")
-    )
+    Args:
+        robot: the default hexapod, or a variant of it (``hexdyn urdf --set ...``): six legs
+            that reach the paper's stance.
+        rate_hz: sampling rate, Hz.
+    """
+    from dataclasses import replace
+
+    from hexdyn.analysis import analyze
+    from hexdyn.model.robot import load_robot
+    from hexdyn.stance import default_plan
+
+    robot = robot if robot is not None else load_robot()
+    plan = replace(default_plan(robot), support_mode="paper")
+    return analyze(robot, "tripod", force_model="paper", rate_hz=rate_hz, plan=plan)
 
 
 def _support_abs(analysis: GaitAnalysis, legs: tuple[int, ...], joint: int) -> np.ndarray:
@@ -68,8 +78,9 @@ def comparison_rows(analysis: GaitAnalysis) -> list[dict[str, Any]]:
             "8 to 9",
             float(max(j2_middle.max(), j2_other.max()) / max(j1_all.max(), j3_all.max())),
         ),
-        ("sum of vertical foot forces, min", "N", weight, float(vertical.min())),
-        ("sum of vertical foot forces, max", "N", weight, float(vertical.max())),
+        ("sum of vertical foot forces, min", "N", "weight", float(vertical.min())),
+        ("sum of vertical foot forces, max", "N", "weight", float(vertical.max())),
+        ("weight of the robot", "N", "-", weight),
     ]
     return [
         {"quantity": q, "unit": u, "paper": p, "hexdyn": h}

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import sys
-import tempfile
 import time
 import warnings
 import weakref
@@ -14,6 +13,7 @@ from pathlib import Path
 from typing import Any, overload
 
 from hexdyn.errors import ViewerError
+from hexdyn.fileio import atomic_write
 from hexdyn.viz.frames import ReplayFrames, compute_frames
 
 
@@ -131,19 +131,10 @@ def _title(frames: ReplayFrames, robot: Any) -> str:
 
 
 def _write_atomic(path: Path, text: str) -> int:
-    """Write ``text`` to ``path`` through a temporary file in the same folder."""
+    """Write ``text`` to ``path`` atomically; returns the number of bytes."""
     data = text.encode("utf-8")
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    except OSError as exc:
-        raise ViewerError(f"cannot write {path}: {exc}") from exc
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-        os.replace(tmp, path)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise ViewerError(f"cannot write {path}: {exc}") from exc
+    with atomic_write(path, "wb", error=ViewerError) as handle:
+        handle.write(data)
     return len(data)
 
 
