@@ -363,8 +363,15 @@ def test_run_replay_cli_html_prints_path_and_size(cycle, tmp_path, capsys):
 
 
 def test_unwritable_html_raises_viewer_error(cycle, tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
     with pytest.raises(ViewerError, match="cannot write"):
-        replay(cycle, html=tmp_path / "missing-folder" / "x.html")
+        replay(cycle, html=blocker / "x.html")
+
+
+def test_html_into_a_new_folder_creates_it(cycle, tmp_path):
+    export = replay(cycle, html=tmp_path / "new-folder" / "x.html")
+    assert export.path.is_file() and export.size_bytes > 0
 
 
 def test_missing_meshcat_raises_viewer_error(cycle, monkeypatch):
