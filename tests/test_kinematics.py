@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hexdyn import InputError, JointLimitError, UnreachableTarget
 from hexdyn.kinematics import pinocchio_foot_jacobian_body
@@ -206,3 +208,17 @@ def test_paper_eq_6_minus_root_with_negated_eq_7_is_the_knee_up_branch(kinematic
     np.testing.assert_allclose(
         q_down[:, 1], (theta2_plus + np.pi) % (2 * np.pi) - np.pi, atol=1e-9
     )
+
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    leg=st.integers(min_value=0, max_value=5),
+    theta=st.tuples(st.floats(-3.1, 3.1), st.floats(-1.5, 1.5), st.floats(-2.9, 2.9)),
+    branch=st.sampled_from(["knee_up", "knee_down"]),
+)
+def test_ik_then_fk_property(kinematics, leg, theta, branch):
+    kin = kinematics[leg]
+    target = kin.fk(np.array(theta))
+    q = kin.ik(target, branch, check_limits=False)
+    np.testing.assert_allclose(kin.fk(q), target, atol=1e-9)
