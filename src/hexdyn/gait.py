@@ -497,16 +497,6 @@ def gait_by_name(name: str, n_legs: int = 6) -> GaitPattern:
     return table[key]
 
 
-__all__ = [
-    "GAITS",
-    "PHASE_TOLERANCE",
-    "GaitPattern",
-    "LegPhase",
-    "SupportPhase",
-    "gait_by_name",
-]
-
-
 #: The gait used when none is named, by number of legs.
 DEFAULT_GAITS: Mapping[int, str] = MappingProxyType({6: "tripod", 4: "trot"})
 
@@ -523,3 +513,15 @@ def default_gait_name(n_legs: int) -> str:
             f"{', '.join(f'{n} legs' for n in sorted(GAITS))}); pass a GaitPattern"
         )
     return DEFAULT_GAITS[n_legs]
+
+
+__all__ = [
+    "DEFAULT_GAITS",
+    "GAITS",
+    "PHASE_TOLERANCE",
+    "GaitPattern",
+    "LegPhase",
+    "SupportPhase",
+    "default_gait_name",
+    "gait_by_name",
+]

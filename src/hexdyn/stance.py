@@ -38,7 +38,12 @@ STEP_FRACTION = 0.15
 MIN_CONDITIONING = 0.05
 #: The motion planner maps foot velocities through a square foot Jacobian: 3 joints per leg.
 PLANNER_JOINTS_PER_LEG = 3
-_G = 9.81
+
+
+def _gravity(robot: Robot) -> float:
+    """The magnitude of the robot's gravity, m/s^2 (9.81 when it has none set)."""
+    g = float(np.linalg.norm(robot.gravity_world))
+    return g if g > 0 else 9.81
 
 
 def neutral_feet_body(robot: Robot) -> np.ndarray:
@@ -327,7 +332,8 @@ def default_plan(robot: Robot) -> GaitPlan:
         step = given.step_height_m if given.step_height_m is not None else (
             round(STEP_FRACTION * hip_height, 3)
         )
-        cycle = given.cycle_time_s or max(0.5, round(8.0 * math.sqrt(hip_height / _G), 1))
+        natural = 8.0 * math.sqrt(hip_height / _gravity(robot))
+        cycle = given.cycle_time_s or max(0.5, round(natural, 1))
         plan = GaitPlan(
             cycle_time_s=cycle,
             stroke_m=stroke,

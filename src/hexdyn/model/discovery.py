@@ -375,18 +375,4 @@ def discover_legs(
     return tuple(legs), tuple(notes)
 
 
-def trunk_link_name(urdf_path: object) -> str:
-    """The root link of a URDF (the link that is no joint's child)."""
-    from hexdyn.model.urdf_tree import read_urdf_tree
-
-    return read_urdf_tree(urdf_path).root  # type: ignore[arg-type]
-
-
-def leaf_links(urdf_path: object) -> list[str]:
-    """Links of a URDF that are no joint's parent, in file order."""
-    from hexdyn.model.urdf_tree import read_urdf_tree
-
-    return list(read_urdf_tree(urdf_path).leaves)  # type: ignore[arg-type]
-
-
-__all__ = ["FOOT_NAME", "discover_legs", "leaf_links", "trunk_link_name"]
+__all__ = ["FOOT_NAME", "discover_legs"]
