@@ -804,3 +804,16 @@ def test_browser_renders_the_live_viewer(browser, cycle, capsys):
     worker.join(serve_s + 20)
     assert not worker.is_alive()
     assert time.monotonic() - start >= serve_s
+
+
+@pytest.mark.browser
+def test_browser_plays_a_real_analysis_from_the_command_line(browser, tmp_path):
+    """The file `hexdyn replay --html` writes for the analyzed tripod cycle draws and moves."""
+    from hexdyn.cli import main
+
+    path = tmp_path / "tripod.html"
+    assert main(["replay", "--html", str(path), "--rate", "50"]) == 0
+    browser.open(path.as_uri())
+    first, second = _play_checks(browser, 6.0 - 1.0 / 50.0, "analysis")
+    assert trunk_pixels(first) > 800
+    assert changed_pixels(first, second) > 300
