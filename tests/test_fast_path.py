@@ -170,7 +170,11 @@ def test_fast_dynamics_equal_the_reference_per_sample(n, floating_base, rng):
     states = random_states(robot, n, rng)
     fast = compute_dynamics_terms(robot, *states)
     reference = compute_dynamics_terms(robot, *states, method="reference")
+    numpy_rnea = compute_dynamics_terms(robot, *states, n_threads=None)
     for field in DYNAMICS_FIELDS:
+        np.testing.assert_allclose(
+            getattr(numpy_rnea, field), getattr(reference, field), rtol=0, atol=ATOL, err_msg=field
+        )
         np.testing.assert_allclose(
             getattr(fast, field), getattr(reference, field), rtol=0, atol=ATOL, err_msg=field
         )
@@ -378,3 +382,51 @@ def test_one_torque_query_checks_its_inputs(robot):
         joint_torques(robot, q, zeros, zeros, np.full((robot.n_legs, 3), np.inf))
     with pytest.raises(InputError, match=r"foot_forces must have shape \(6, 3\)"):
         joint_torques(robot, q, zeros, zeros, forces[:5])
+
+
+# --------------------------------------------------------------------------- NumPy RNEA
+def _rnea_robots():
+    model = pytest.importorskip("hexdyn.model")
+    robots = {"hexapod": load_robot(), "hexapod-fixed": load_robot(floating_base=False)}
+    if hasattr(model, "example_robot_urdf"):
+        robots["solo12"] = load_robot(model.example_robot_urdf("solo12"))
+    if hasattr(model, "design_paths"):
+        robots["hexapod_sagittal"] = load_robot(model.design_paths("hexapod_sagittal")[1])
+    return robots
+
+
+@pytest.mark.parametrize("name", ["hexapod", "hexapod-fixed", "solo12", "hexapod_sagittal"])
+def test_numpy_rnea_equals_pinocchio(name, rng):
+    """The vectorised RNEA: M qdd + H + G against pin.rnea, and each term against Pinocchio."""
+    from hexdyn.dynamics import _rnea_tree
+
+    robots = _rnea_robots()
+    if name not in robots:
+        pytest.skip(f"{name} is not available")
+    robot = robots[name]
+    model, data = robot.model, robot.model.createData()
+    assert _rnea_tree(model) is not None
+    q, v, a = random_states(robot, 60, rng)
+    terms = compute_dynamics_terms(robot, q, v, a, n_threads=None)
+    for k in range(len(q)):
+        rnea = pin.rnea(model, data, q[k], v[k], a[k])
+        nle = pin.nonLinearEffects(model, data, q[k], v[k])
+        gravity = pin.computeGeneralizedGravity(model, data, q[k])
+        np.testing.assert_allclose(terms.rnea[k], rnea, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(terms.inertial[k], rnea - nle, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(terms.nonlinear_h[k], nle - gravity, rtol=0, atol=1e-9)
+    pinocchio_terms = compute_dynamics_terms(robot, q, v, a, n_threads=2)
+    for field in DYNAMICS_FIELDS:
+        np.testing.assert_allclose(
+            getattr(terms, field), getattr(pinocchio_terms, field), rtol=0, atol=ATOL
+        )
+
+
+def test_numpy_rnea_falls_back_to_pinocchio_for_other_trees(robot):
+    """Rotor inertia (armature) is not in the vectorised RNEA: Pinocchio computes the terms."""
+    from hexdyn.dynamics import _rnea_tree
+
+    model = robot.model.copy()
+    model.armature[6:] = 0.01
+    assert _rnea_tree(model) is None
+    assert _rnea_tree(robot.model) is not None

@@ -299,7 +299,7 @@ def analyze(
     for start in range(0, n, chunk_size):
         rows = slice(start, min(start + chunk_size, n))
         terms = compute_dynamics_terms(
-            robot, motion.q[rows], motion.v[rows], motion.a[rows], method=method
+            robot, motion.q[rows], motion.v[rows], motion.a[rows], method=method, n_threads=None
         )
         f, s, r = distribute_over_motion(robot, motion, terms, rows, options)
         tau_chunk, parts = torques_from_terms(robot, terms, f)

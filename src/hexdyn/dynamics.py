@@ -19,16 +19,19 @@ Two methods give the same numbers (to about 1e-12 relative):
 * ``"reference"``: per sample, CRBA for M (symmetrised) times qdd, ``computeGeneralizedGravity``
   for G, ``nonLinearEffects - G`` for H, ``computeJointJacobians`` + ``getFrameJacobian`` for the
   feet, ``centerOfMass`` for the centre of mass.
-* ``"fast"``: two inverse-dynamics passes, RNEA(q, v, a) and RNEA(q, v, 0), batched over all
-  samples with ``pinocchio.rneaInParallel`` where the installed Pinocchio has it (a loop
-  otherwise), ``M qdd = RNEA(q, v, a) - RNEA(q, v, 0)`` and ``H = RNEA(q, v, 0) - G``; the
-  forward kinematics, foot Jacobians, centre of mass and G itself (from the subtrees' masses
-  and centres of mass: ``G_j = -z_j . ((c_j - o_j) m_j x g)`` for a revolute joint) vectorised
-  over samples in NumPy for trees of free-flyer and axis-aligned revolute joints (a Pinocchio
-  loop with ``computeGeneralizedGravity`` for other joint types). Batches of at most
-  :data:`LOOP_MAX_SAMPLES` states (a single torque query) skip the vectorisation, whose fixed
-  cost would dominate: one Pinocchio pass per state (RNEA, nonlinear effects, generalized
-  gravity, joint Jacobians).
+* ``"fast"``: for trees of a free-flyer root and axis-aligned revolute joints, one forward and
+  one backward pass of a recursive Newton-Euler algorithm in NumPy over all samples at once
+  (the joints of one depth together) give M qdd and H, and the forward kinematics, foot
+  Jacobians, centre of mass and G itself (from the subtrees' masses and centres of mass:
+  ``G_j = -z_j . ((c_j - o_j) m_j x g)`` for a revolute joint) are vectorised over samples the
+  same way (``n_threads=None``, as :func:`hexdyn.analyze` asks). Otherwise two
+  inverse-dynamics passes, RNEA(q, v, a) and RNEA(q, v, 0), are batched with
+  ``pinocchio.rneaInParallel`` where the installed Pinocchio has it (a loop otherwise):
+  ``M qdd = RNEA(q, v, a) - RNEA(q, v, 0)`` and ``H = RNEA(q, v, 0) - G``, with G (and the
+  kinematics) from a Pinocchio loop with ``computeGeneralizedGravity`` for other joint types.
+  Batches of at most :data:`LOOP_MAX_SAMPLES` states (a single torque query) skip the
+  vectorisation, whose fixed cost would dominate: one Pinocchio pass per state (RNEA,
+  nonlinear effects, generalized gravity, joint Jacobians).
 """
 
 from __future__ import annotations
@@ -572,6 +575,192 @@ def _kinematics_vectorised(
     return jac, np.ascontiguousarray(feet.transpose(2, 0, 1)), np.ascontiguousarray(com.T), gravity
 
 
+@dataclass(frozen=True)
+class _RneaTree:
+    """What :func:`_rnea_vectorised` reads from a model, by depth in the tree (root first).
+
+    ``up``: per depth, the position of each joint's parent in the depth above (None for the
+    children of the universe). ``placement``: (k, 6, 6) action matrices taking motion vectors
+    from the parent's frame to the joint's frame before its own motion (``jointPlacements[j]``
+    inverse); ``inertia``: (k, 6, 6) spatial inertias of the bodies in their joints' frames.
+    ``revolute``: per depth ``(axis, rows, v columns, q columns)`` of the revolute joints about
+    each coordinate axis; ``free_flyers``: per depth ``(row, first v index)``.
+    """
+
+    up: list[list[int] | None]
+    placement: list[np.ndarray]
+    placement_t: list[np.ndarray]
+    inertia: list[np.ndarray]
+    revolute: list[list[tuple[int, slice | list[int], list[int], list[int]]]]
+    free_flyers: list[list[tuple[int, int]]]
+
+
+_RNEA_TREES: dict[int, tuple[weakref.ref, Any]] = {}
+
+
+def _rnea_tree(model: pin.Model) -> _RneaTree | None:
+    """:class:`_RneaTree` of ``model``, kept per model; None when the tree is not supported.
+
+    Supported: the joints :func:`_kinematic_tree` accepts, and no rotor inertia (armature).
+    """
+
+    def make() -> _RneaTree | None:
+        codes = _kinematic_tree(model)
+        if codes is None or np.any(np.asarray(model.armature)):
+            return None
+        nj, parents = model.njoints, list(model.parents)
+        code = [0, *codes]
+        depth = [0] * nj
+        for j in range(1, nj):
+            depth[j] = depth[parents[j]] + 1
+        levels = [[j for j in range(1, nj) if depth[j] == d] for d in range(1, max(depth) + 1)]
+        slot = [0] * nj
+        for joints in levels:
+            for position, j in enumerate(joints):
+                slot[j] = position
+        up: list[list[int] | None] = []
+        placement, placement_t, inertia, revolute, free_flyers = [], [], [], [], []
+        for d, joints in enumerate(levels):
+            up.append(None if d == 0 else [slot[parents[j]] for j in joints])
+            matrices = np.array([model.jointPlacements[j].toActionMatrixInverse() for j in joints])
+            placement.append(matrices)
+            placement_t.append(np.ascontiguousarray(np.swapaxes(matrices, 1, 2)))
+            inertia.append(np.array([model.inertias[j].matrix() for j in joints]))
+            groups: list[tuple[int, slice | list[int], list[int], list[int]]] = []
+            for axis in range(3):
+                rows = [g for g, j in enumerate(joints) if code[j] == axis]
+                if not rows:
+                    continue
+                sel: slice | list[int] = slice(None) if len(rows) == len(joints) else rows
+                v_cols = [model.idx_vs[joints[g]] for g in rows]
+                q_cols = [model.idx_qs[joints[g]] for g in rows]
+                groups.append((axis, sel, v_cols, q_cols))
+            revolute.append(groups)
+            free_flyers.append(
+                [(g, model.idx_vs[j]) for g, j in enumerate(joints) if code[j] == _FREE_FLYER]
+            )
+        return _RneaTree(up, placement, placement_t, inertia, revolute, free_flyers)
+
+    return _remembered(_RNEA_TREES, model, make)
+
+
+def _parents_of(values: np.ndarray, up: list[int]) -> np.ndarray:
+    """``values[up]`` (a view when every joint has the same parent or its own row)."""
+    if len(set(up)) == 1:
+        return values[up[0] : up[0] + 1]
+    if up == list(range(values.shape[0])):
+        return values
+    return values[up]
+
+
+def _add_to_parents(parents: np.ndarray, children: np.ndarray, up: list[int]) -> None:
+    """Add each row of ``children`` to the row ``up`` of ``parents``, in place."""
+    if len(set(up)) == 1:
+        parents[up[0]] += children.sum(axis=0)
+    elif up == list(range(parents.shape[0])):
+        parents += children
+    else:
+        np.add.at(parents, up, children)
+
+
+def _rnea_vectorised(
+    model: pin.Model, tree: _RneaTree, q: np.ndarray, v: np.ndarray, a: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """M(q) qdd and H(q, qd) of every sample: one forward and one backward pass of RNEA.
+
+    Spatial vectors ``(linear, angular)`` in each joint's own frame, as Pinocchio's RNEA: the
+    joints of one depth of the tree together, the samples along the last axis. The forward
+    pass carries, per body, its velocity V and two accelerations, one driven by qdd (``A_a =
+    X A_a,parent + S qdd``) and one by the velocities (``A_b = X A_b,parent + V × S qd``); a
+    body's forces are ``I A_a`` and ``I A_b + V ×* I V``. The backward pass sums them down
+    the tree and projects them on the joints: M qdd from the first, H from the second (RNEA is
+    linear in what drives it; G comes from the subtrees' masses). A revolute joint about a
+    coordinate axis rotates two components of each vector; a free-flyer root's v and a are
+    already its body's velocity and acceleration in its own frame.
+
+    Args:
+        model: the Pinocchio model.
+        tree: ``_rnea_tree(model)``.
+        q: configurations (N, nq).
+        v: velocities (N, nv).
+        a: accelerations (N, nv).
+
+    Returns:
+        M qdd and H, (N, nv) each, N·m and N in Pinocchio's velocity layout.
+    """
+    n, nv = v.shape
+    q_t, v_t, a_t = q.T, v.T, a.T
+    depths = len(tree.up)
+    motions: list[np.ndarray] = []  # per depth (k, 6, 3, N): V, A_a, A_b
+    forces: list[np.ndarray] = []  # per depth (k, 6, 2, N): I A_a, I A_b + V ×* I V
+    turns: list[list[tuple[np.ndarray, np.ndarray]]] = []  # per depth and group: cos, sin
+    for d in range(depths):
+        placement = tree.placement[d]
+        k = placement.shape[0]
+        up = tree.up[d]
+        if up is None:
+            motion = np.zeros((k, 6, 3, n))
+        else:
+            source = _parents_of(motions[d - 1], up)
+            motion = np.matmul(placement, source.reshape(source.shape[0], 6, 3 * n))
+            motion = motion.reshape(k, 6, 3, n)
+        depth_turns = []
+        for axis, sel, v_cols, q_cols in tree.revolute[d]:
+            i, c = _MIXED_COLUMNS[axis]
+            angles = q_t[q_cols]
+            cos, sin = np.cos(angles)[:, None, None, :], np.sin(angles)[:, None, None, :]
+            depth_turns.append((cos, sin))
+            # into the joint's frame: rotate (linear and angular) by the joint angle
+            x_i, x_c = motion[sel, i::3], motion[sel, c::3]  # (r, 2, 3, N) each
+            new_i = cos * x_i + sin * x_c
+            motion[sel, c::3] = cos * x_c - sin * x_i
+            motion[sel, i::3] = new_i
+            qd, qdd = v_t[v_cols][:, None, :], a_t[v_cols][:, None, :]
+            motion[sel, 3 + axis, 0] += qd[:, 0]
+            motion[sel, 3 + axis, 1] += qdd[:, 0]
+            # V × (e_axis qd): (v × e qd, w × e qd); (x × e)_i = x_c, (x × e)_c = -x_i
+            velocity = motion[sel, :, 0]  # (r, 6, N)
+            motion[sel, i::3, 2] += qd * velocity[:, c::3]
+            motion[sel, c::3, 2] -= qd * velocity[:, i::3]
+        turns.append(depth_turns)
+        for g, iv in tree.free_flyers[d]:
+            motion[g, :, 0] = v_t[iv : iv + 6]
+            motion[g, :, 1] = a_t[iv : iv + 6]
+            motion[g, :, 2] = 0.0
+        motions.append(motion)
+        products = np.matmul(tree.inertia[d], motion.reshape(k, 6, 3 * n)).reshape(k, 6, 3, n)
+        # V ×* h, h = I V the momentum: (w × h_lin, v × h_lin + w × h_ang)
+        lin, ang = motion[:, :3, 0], motion[:, 3:, 0]
+        h_lin, h_ang = products[:, :3, 0], products[:, 3:, 0]
+        bias = products[:, :, 2]
+        bias[:, :3] += _cross(ang, h_lin)
+        bias[:, 3:] += _cross(lin, h_lin) + _cross(ang, h_ang)
+        forces.append(products[:, :, 1:])
+
+    inertial = np.empty((n, nv))
+    nonlinear = np.empty((n, nv))
+    for d in range(depths - 1, -1, -1):
+        force = forces[d]
+        for (axis, sel, v_cols, _), (cos, sin) in zip(tree.revolute[d], turns[d], strict=True):
+            inertial[:, v_cols] = force[sel, 3 + axis, 0].T
+            nonlinear[:, v_cols] = force[sel, 3 + axis, 1].T
+            if d > 0:  # back into the placement frame
+                i, c = _MIXED_COLUMNS[axis]
+                f_i, f_c = force[sel, i::3], force[sel, c::3]
+                new_i = cos * f_i - sin * f_c
+                force[sel, c::3] = sin * f_i + cos * f_c
+                force[sel, i::3] = new_i
+        for g, iv in tree.free_flyers[d]:
+            inertial[:, iv : iv + 6] = force[g, :, 0].T
+            nonlinear[:, iv : iv + 6] = force[g, :, 1].T
+        up = tree.up[d]
+        if up is not None:
+            k = force.shape[0]
+            moved = np.matmul(tree.placement_t[d], force.reshape(k, 6, 2 * n))
+            _add_to_parents(forces[d - 1], moved.reshape(k, 6, 2, n), up)
+    return inertial, nonlinear
+
+
 def _kinematics_loop(
     robot: Robot, q: np.ndarray, *, gravity: bool = False
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
@@ -624,7 +813,7 @@ def compute_dynamics_terms(
     a: np.ndarray,
     *,
     method: str = "fast",
-    n_threads: int = DEFAULT_THREADS,
+    n_threads: int | None = DEFAULT_THREADS,
 ) -> DynamicsTerms:
     """The dynamics terms M qdd, H, G and the foot Jacobians of a batch of states.
 
@@ -636,7 +825,11 @@ def compute_dynamics_terms(
         a: accelerations, (N, nv) or (nv,), the time derivative of ``v``, m/s^2 and rad/s^2.
         method: ``"fast"`` (batched RNEA, vectorised kinematics) or ``"reference"`` (CRBA,
             generalized gravity, nonlinear effects and frame Jacobians sample by sample).
-        n_threads: threads of the batched RNEA of the fast method; 1 runs a plain loop (so
+        n_threads: threads of Pinocchio's batched RNEA of the fast method; None computes
+            M qdd and H with the vectorised RNEA in NumPy instead (one thread, all samples
+            at once; :func:`hexdyn.analyze` does) for trees of a free-flyer root and
+            axis-aligned revolute joints without armature, and on :data:`DEFAULT_THREADS`
+            threads for other trees. 1 runs a plain loop (so
             do batches of fewer than 24 states, and Pinocchio builds without
             ``rneaInParallel``). Batches of at most :data:`LOOP_MAX_SAMPLES` states are
             computed state by state. On cores shared with other busy processes, 1 can be
@@ -653,12 +846,15 @@ def compute_dynamics_terms(
     """
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}; valid: {', '.join(METHODS)}")
-    if isinstance(n_threads, bool) or not isinstance(n_threads, (int, np.integer)) or n_threads < 1:
+    if n_threads is not None and (
+        isinstance(n_threads, bool) or not isinstance(n_threads, (int, np.integer)) or n_threads < 1
+    ):
         raise InputError(f"n_threads must be a positive integer, got {n_threads!r}")
     q_arr, v_arr, a_arr = check_states(robot, q, v, a)
     model = robot.model
     n = q_arr.shape[0]
     codes = _kinematic_tree(model) if method == "fast" and n > LOOP_MAX_SAMPLES else None
+    tree = _rnea_tree(model) if codes is not None and n_threads is None else None
     try:  # the Pinocchio calls
         if method == "reference":
             inertial, nonlinear, gravity, rnea = _inverse_dynamics_reference(
@@ -669,8 +865,10 @@ def compute_dynamics_terms(
             inertial, nonlinear, gravity, rnea, jac, feet, com = _terms_loop(
                 robot, q_arr, v_arr, a_arr
             )
-        else:
-            rnea, no_acc = _inverse_dynamics_pair(model, q_arr, v_arr, a_arr, int(n_threads))
+        elif tree is None:
+            rnea, no_acc = _inverse_dynamics_pair(
+                model, q_arr, v_arr, a_arr, DEFAULT_THREADS if n_threads is None else int(n_threads)
+            )
             if codes is None:
                 jac, feet, com, loop_gravity = _kinematics_loop(robot, q_arr, gravity=True)
                 gravity = np.asarray(loop_gravity)
@@ -681,7 +879,10 @@ def compute_dynamics_terms(
         ) from exc
     if codes is not None:
         jac, feet, com, gravity = _kinematics_vectorised(robot, q_arr, codes)
-    if method == "fast" and n > LOOP_MAX_SAMPLES:
+    if tree is not None:
+        inertial, nonlinear = _rnea_vectorised(model, tree, q_arr, v_arr, a_arr)
+        rnea = inertial + nonlinear + gravity
+    elif method == "fast" and n > LOOP_MAX_SAMPLES:
         inertial = rnea - no_acc
         nonlinear = no_acc - gravity
     return DynamicsTerms(

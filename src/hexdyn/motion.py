@@ -512,7 +512,7 @@ def _plan_legs_fast(
     q_jump = np.zeros(n_legs)
     v_jump = np.zeros(n_legs)
     residual = np.zeros(n_legs)
-    legs = []
+    support_states: list[list[np.ndarray | None]] = []  # per leg: joints q, v, a in support
     ends = []  # per leg: the support states the swings join (q, qd at lift-off and touchdown)
     boundary = []  # per leg: the swing quintic's conditions
     calls = _LegCalls(kins, legset)
@@ -585,7 +585,8 @@ def _plan_legs_fast(
     inverses = calls.inverse(ats, whens)
 
     # pass 3: joint velocities, the support's accelerations need J' qd
-    jdot_at = []
+    # per leg, without the paper's fit: support joints q, qd, inverse Jacobians, body rotation
+    jdot_at: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None] = []
     for i, (kin, ph) in enumerate(zip(kins, phases, strict=True)):
         (rotation, foothold, n_sampled, v_lift, v_touch, p0, p1, t_sup, lifts, touches,
          *_) = prep[i]
@@ -635,19 +636,21 @@ def _plan_legs_fast(
             qd_after = _apply(inv_support[n_sup + k :], v_touch)
             ends.append((q_before, qd_before, q_after, qd_after))
             jdot_at.append((joints_q, joints_v, inv_support[:n_sup], rotation))
-        legs.append([joints_q, joints_v, joints_a])
+        support_states.append([joints_q, joints_v, joints_a])
         feet[ph.sup, i] = foothold[ph.sup_phase]
     if not paper:
-        bias = calls.jdot([x[0] for x in jdot_at], [x[1] for x in jdot_at])  # type: ignore[index]
+        at = [x for x in jdot_at if x is not None]  # every leg's, without the fit
+        bias = calls.jdot([x[0] for x in at], [x[1] for x in at])
         for i, ph in enumerate(phases):
-            _, _, inv, rotation = jdot_at[i]  # type: ignore[misc]
+            _, _, inv, rotation = at[i]
             a_support = -body.acceleration_world[ph.sup] @ rotation
-            legs[i][2] = _apply(inv, a_support - bias[i])
+            support_states[i][2] = _apply(inv, a_support - bias[i])
+    legs: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
     for i, ph in enumerate(phases):
-        joints_q, joints_v, joints_a = legs[i]
+        held_q, held_v, held_a = support_states[i]
         leg_q, leg_v, leg_a = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
-        leg_q[ph.sup], leg_v[ph.sup], leg_a[ph.sup] = joints_q, joints_v, joints_a
-        legs[i] = (leg_q, leg_v, leg_a)
+        leg_q[ph.sup], leg_v[ph.sup], leg_a[ph.sup] = held_q, held_v, held_a
+        legs.append((leg_q, leg_v, leg_a))
 
     # every swing of every leg: one quintic solve, one evaluation
     swings = [np.concatenate(parts) for parts in zip(*boundary, strict=True)]
