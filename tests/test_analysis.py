@@ -203,7 +203,7 @@ def test_summary_and_exports(tmp_path, qp):
 def test_bad_options_fail_before_any_work(robot):
     with pytest.raises(InputError, match=r"unknown force model 'magic'; valid: paper, qp"):
         analyze(robot, force_model="magic")
-    with pytest.raises(ParameterError, match=r"mu must be > 0"):
+    with pytest.raises(ParameterError, match=r"mu must be finite and > 0"):
         analyze(robot, force_model="qp", mu=0.0)
     with pytest.raises(SolverError, match=r"unknown QP solver 'nosuch'"):
         ForceOptions(solver="nosuch")
@@ -258,3 +258,19 @@ def test_json_writes_non_finite_numbers_as_null(tmp_path, qp):
     flight = dataclasses.replace(qp, stability_margin=np.full(len(qp.t), -np.inf))
     path = write_json(flight, tmp_path / "s.json")
     assert json.loads(path.read_text())["min_stability_margin_m"] is None
+
+
+@pytest.mark.parametrize(
+    ("options", "match"),
+    [
+        ({"n_facets": 2}, r"n_facets must be an integer >= 3"),
+        ({"pyramid": "round"}, r"pyramid.*inner.*outer"),
+        ({"f_min_N": -1.0}, r"f_min_N must be finite and >= 0"),
+        ({"f_min_N": 5.0, "f_max_N": 1.0}, r"f_max_N must be >= f_min_N"),
+        ({"regularization": 0.0}, r"regularization must be finite and > 0"),
+        ({"mu": None}, r"needs a friction coefficient mu > 0"),
+    ],
+)
+def test_force_options_are_checked_before_any_work(options, match):
+    with pytest.raises(hexdyn.HexdynError, match=match):
+        ForceOptions(model="qp", **options)

@@ -80,7 +80,7 @@ def test_urdf_renders_a_variant(tmp_path):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["analyze", "--mu", "-1"], r"mu must be > 0"),
+        (["analyze", "--mu", "-1"], r"mu must be finite and > 0"),
         (["analyze", "--gait", "gallop"], r"unknown gait 'gallop'"),
         (["analyze", "--solver", "nosuch"], r"unknown QP solver 'nosuch'"),
         (["analyze", "--rate", "0"], r"rate"),

@@ -148,3 +148,12 @@ def test_stroke_or_step_out_of_reach_names_leg_time_and_target(robot, plan, leg_
 
 def test_default_gait_follows_the_number_of_legs(robot):
     assert plan_motion(robot, None, rate_hz=10.0).gait.name == "tripod"
+
+
+@pytest.mark.parametrize(
+    ("rate_hz", "match"),
+    [(1e-9, r"fewer than 4 samples; use at least 1\.33 Hz"), (1e9, r"more than 5,000,000")],
+)
+def test_rates_too_low_or_too_high_are_refused(robot, rate_hz, match):
+    with pytest.raises(ParameterError, match=match):
+        plan_motion(robot, "tripod", rate_hz=rate_hz)

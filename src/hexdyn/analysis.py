@@ -22,6 +22,7 @@ import numpy as np
 
 from hexdyn.contact import (
     STATUS_NAMES,
+    check_force_options,
     contact_map,
     distribute_forces,
     paper_body_wrench,
@@ -71,11 +72,15 @@ class ForceOptions:
             raise InputError(
                 f"unknown force model {self.model!r}; valid: {', '.join(FORCE_MODELS)}"
             )
-        if self.model != "paper" and not (np.isfinite(self.mu) and self.mu > 0):
-            raise ParameterError(
-                "mu", self.mu, f"friction coefficient mu must be > 0 (e.g. 0.5), got {self.mu}"
-            )
         if self.model != "paper":
+            check_force_options(
+                self.mu,
+                n_facets=self.n_facets,
+                pyramid=self.pyramid,
+                f_min_N=self.f_min_N,
+                f_max_N=self.f_max_N,
+                regularization=self.regularization,
+            )
             object.__setattr__(self, "solver", resolve_force_solver(self.solver))
 
 

@@ -357,6 +357,25 @@ def _check_regularization(regularization: Any) -> None:
         )
 
 
+def check_force_options(
+    mu: Any,
+    *,
+    n_facets: Any = 4,
+    pyramid: str = "inner",
+    f_min_N: Any = 0.0,
+    f_max_N: Any = np.inf,
+    regularization: Any = 1e-6,
+) -> None:
+    """Check the QP's options before any work: the errors :func:`build_force_qp` would raise.
+
+    Raises:
+        ParameterError, InputError: naming the option, its value and the valid range.
+    """
+    _check_mu(mu, 1)
+    _check_cone_options(n_facets, pyramid, regularization)
+    _check_bounds(f_min_N, f_max_N, 1)
+
+
 def _check_normals(normals: Any, k: int, max_batch_dims: int) -> np.ndarray:
     """Unit normals, shape (..., k, 3); default +z."""
     if normals is None:

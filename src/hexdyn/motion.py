@@ -128,6 +128,34 @@ class Motion:
     support_fit_residual_rad: np.ndarray
 
 
+#: The most samples one motion may have: about 3 KB each over the whole analysis (15 GB here).
+MAX_SAMPLES = 5_000_000
+
+
+def _check_sample_count(rate_hz: float, duration_s: float, swing_s: float) -> None:
+    """Refuse rates that give a swing fewer than 4 samples, or a run too large for memory."""
+    try:
+        rate = float(rate_hz)
+    except (TypeError, ValueError):
+        return  # sample_times names the bad value
+    if not (np.isfinite(rate) and rate > 0):
+        return
+    if rate * swing_s < 4.0:
+        raise ParameterError(
+            "rate_hz",
+            rate_hz,
+            f"rate_hz = {rate:g} Hz gives the {swing_s:g} s swing fewer than 4 samples; use "
+            f"at least {4.0 / swing_s:.3g} Hz",
+        )
+    if rate * duration_s > MAX_SAMPLES:
+        raise ParameterError(
+            "rate_hz",
+            rate_hz,
+            f"rate_hz = {rate:g} Hz over {duration_s:g} s is {rate * duration_s:.3g} samples, "
+            f"more than {MAX_SAMPLES:,}; lower the rate or analyze fewer cycles at a time",
+        )
+
+
 def resolve_gait(gait: str | GaitPattern | None, n_legs: int) -> GaitPattern:
     """A gait pattern from a name (``gait_by_name``) or a pattern checked against the legs.
 
@@ -198,6 +226,7 @@ def plan_motion(
     pattern = resolve_gait(gait, robot.n_legs)
     kins = kinematics or leg_kinematics(robot)
     period = plan.cycle_time_s
+    _check_sample_count(rate_hz, cycles * period, pattern.swing_duration_s(period))
     t = sample_times(cycles * period, rate_hz, endpoint=False)
     profile = body_profile_for_gait(
         pattern,
