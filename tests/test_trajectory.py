@@ -817,3 +817,30 @@ def test_coefficient_tables_of_another_degree_have_no_paper_column(robot):
     assert all(r[4] is None for r in support_rows)
     with pytest.raises(ParameterError, match="foot_z_m"):
         coefficient_tables(robot, foot_z_m=0.0)
+
+
+def test_printed_table_4_error_against_exact_ik_is_reported(kinematics):
+    from hexdyn.trajectory import coefficient_tables
+    from hexdyn.trajectory.tables import PAPER_TABLE4_DEG
+
+    tables = coefficient_tables()
+    # an independent check at lift-off (t = 3 s): the foot at the back of the stroke
+    exact = np.degrees(kinematics[0].ik([-0.07, 0.193, -0.14]))
+    printed = PAPER_TABLE4_DEG @ (3.0 ** np.arange(7))
+    assert abs(printed[1] - exact[1]) == pytest.approx(1.72, abs=0.01)
+    assert tables.paper_support_error_deg[1] >= abs(printed[1] - exact[1]) - 1e-9
+    # the printed Table 3 ends the swing at its a_j0 + ... at 3 s; Table 4 starts at c_j0
+    table3_end = tables.paper_swing_deg @ (3.0 ** np.arange(6))
+    np.testing.assert_allclose(
+        tables.paper_join_jumps_deg[0], PAPER_TABLE4_DEG[:, 0] - table3_end, atol=1e-12
+    )
+    text = tables.to_text()
+    assert "the printed Table 4 against exact IK" in text and "1 paper" in text
+
+
+def test_tables_of_another_walk_leave_the_paper_out():
+    from hexdyn.trajectory import coefficient_tables
+
+    tables = coefficient_tables(stroke_m=0.10, compare_with_paper=False)
+    assert "paper" not in tables.to_text()
+    assert all(row[4] is None for row in tables.rows()[1:])

@@ -227,6 +227,18 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def _is_the_papers(robot: Robot, plan: GaitPlan) -> bool:
+    """Whether a robot and plan are the paper's hexapod and walk (its tables apply)."""
+    from hexdyn.kinematics import DHLeg, leg_kinematics
+    from hexdyn.motion import GaitPlan
+
+    kins = leg_kinematics(robot)
+    paper_legs = all(
+        isinstance(k, DHLeg) and np.allclose(k.a_m, (0.085, 0.115, 0.100)) for k in kins
+    )
+    return robot.n_legs == 6 and paper_legs and plan == GaitPlan()
+
+
 def _cmd_tables(args: argparse.Namespace) -> int:
     import csv
 
@@ -254,6 +266,7 @@ def _cmd_tables(args: argparse.Namespace) -> int:
         foot_y_m=side * float(foot_leg[1]),
         foot_z_m=float(foot_leg[2]),
         swing=plan.swing,
+        compare_with_paper=_is_the_papers(robot, plan),
     )
     print(tables.to_text())
     rows = tables.rows()

@@ -66,6 +66,8 @@ class CoefficientTables:
         support_fit_residuals_deg: ``(n_points, 3)`` IK angle minus fitted angle, deg.
         mirrored: True for a right leg, whose angles are the negated mirror of the paper's
             (left-leg) tables; the paper's values are then shown negated.
+        compare_with_paper: show the paper's values beside hexdyn's (True for the paper's
+            configuration; False for another robot or walk, where they mean nothing).
     """
 
     leg_number: int
@@ -77,6 +79,39 @@ class CoefficientTables:
     support_fit_t_s: np.ndarray = field(repr=False)
     support_fit_residuals_deg: np.ndarray = field(repr=False)
     mirrored: bool = False
+    compare_with_paper: bool = True
+
+    @property
+    def support_ik_deg(self) -> np.ndarray:
+        """``(n_points, 3)`` the exact IK angles at the fit points, deg."""
+        return _polyval_deg(self.support_deg, self.support_fit_t_s) + self.support_fit_residuals_deg
+
+    @property
+    def paper_support_error_deg(self) -> np.ndarray:
+        """``(3,)`` largest error of the printed Table 4 against exact IK at the fit points, deg.
+
+        The paper's two-decimal rounding of an ill-conditioned fit (Table 4 is up to 1.72 deg
+        off on joint 2 at t = 3 s).
+        """
+        printed = _polyval_deg(self.paper_support_deg, self.support_fit_t_s)
+        return np.max(np.abs(printed - self.support_ik_deg), axis=0)
+
+    @property
+    def paper_join_jumps_deg(self) -> np.ndarray:
+        """``(2, 3)`` jumps of the printed tables where swing and support meet, deg.
+
+        Row 0: support start (Table 4 at 0) minus swing end (Table 3 at the swing time);
+        row 1: swing start (Table 3 at 0) minus support end (Table 4 at the support time).
+        """
+        swing = self.paper_swing_deg
+        support = self.paper_support_deg
+        touchdown = _polyval_deg(support, np.array([0.0]))[0] - _polyval_deg(
+            swing, np.array([self.swing_time_s])
+        )[0]
+        lift_off = _polyval_deg(swing, np.array([0.0]))[0] - _polyval_deg(
+            support, np.array([self.support_time_s])
+        )[0]
+        return np.vstack([touchdown, lift_off])
 
     @property
     def paper_swing_deg(self) -> np.ndarray:
@@ -110,7 +145,7 @@ class CoefficientTables:
             ("swing", self.swing_deg, self.paper_swing_deg),
             ("support", self.support_deg, self.paper_support_deg),
         ):
-            comparable = ours.shape == paper.shape
+            comparable = self.compare_with_paper and ours.shape == paper.shape
             for j in range(3):
                 for k in range(ours.shape[1]):
                     theirs = float(paper[j, k]) if comparable else None
@@ -124,11 +159,14 @@ class CoefficientTables:
             f"(deg, t in s from lift-off, 0..{self.swing_time_s:g} s)",
             _header("a", 6),
         ]
+        paper = self.compare_with_paper
         for j in range(3):
             lines.append(_row(f"{j + 1} hexdyn", self.swing_deg[j]))
-            lines.append(_row(f"{j + 1} paper", self.paper_swing_deg[j]))
-        lines.append("  (paper's a_14 printed 5.296: digits swapped, 5.926 shown)")
-        if self.mirrored:
+            if paper:
+                lines.append(_row(f"{j + 1} paper", self.paper_swing_deg[j]))
+        if paper:
+            lines.append("  (paper's a_14 printed 5.296: digits swapped, 5.926 shown)")
+        if paper and self.mirrored:
             lines.append("  (a right leg: the paper's left-leg values shown negated)")
         lines.append("")
         k = self.support_deg.shape[1]
@@ -140,11 +178,28 @@ class CoefficientTables:
         lines.append(_header("c", k))
         for j in range(3):
             lines.append(_row(f"{j + 1} hexdyn", self.support_deg[j]))
-            if k == PAPER_TABLE4_DEG.shape[1]:
+            if paper and k == PAPER_TABLE4_DEG.shape[1]:
                 lines.append(_row(f"{j + 1} paper", self.paper_support_deg[j]))
         residual = ", ".join(f"{r:.3f}" for r in self.support_fit_max_residual_deg)
-        lines.append(f"  largest fit residual per joint: {residual} deg")
+        lines.append(f"  hexdyn's fit against exact IK, largest error per joint: {residual} deg")
+        if paper:
+            printed = ", ".join(f"{r:.3f}" for r in self.paper_support_error_deg)
+            lines.append(f"  the printed Table 4 against exact IK: {printed} deg")
+            jumps = self.paper_join_jumps_deg
+            lines.append(
+                "  the printed tables jump where they meet: at touchdown "
+                + ", ".join(f"{x:+.3f}" for x in jumps[0])
+                + " deg; at lift-off "
+                + ", ".join(f"{x:+.3f}" for x in jumps[1])
+                + " deg"
+            )
         return "\n".join(lines)
+
+
+def _polyval_deg(coeffs_deg: np.ndarray, t_s: np.ndarray) -> np.ndarray:
+    """Polynomials (rows, lowest power first) at times t: (len(t), rows), deg."""
+    powers = np.asarray(t_s, dtype=float)[:, None] ** np.arange(coeffs_deg.shape[1])
+    return powers @ coeffs_deg.T
 
 
 def _header(letter: str, n: int) -> str:
@@ -167,6 +222,7 @@ def coefficient_tables(
     swing: SwingParams | None = None,
     n_points: int = PAPER_FIT_POINTS,
     degree: int = PAPER_FIT_DEGREE,
+    compare_with_paper: bool = True,
 ) -> CoefficientTables:
     """Recompute the paper's Tables 3 and 4 for one leg of a robot.
 
@@ -186,6 +242,8 @@ def coefficient_tables(
         foot_z_m: foot height in the leg frame, m, < 0 (the paper: -0.14 m).
         swing: swing shape; the paper's (:class:`SwingParams` defaults) when None.
         n_points: IK points of the support fit (the paper: 31).
+        compare_with_paper: put the paper's values beside hexdyn's (for the paper's robot and
+            walk only).
         degree: support polynomial degree (the paper: 6).
 
     Returns:
@@ -251,6 +309,7 @@ def coefficient_tables(
         support_fit_t_s=np.asarray(support.fit_t_s),
         support_fit_residuals_deg=np.degrees(np.asarray(support.fit_residuals)),
         mirrored=leg.side == "right",
+        compare_with_paper=compare_with_paper,
     )
 
 
