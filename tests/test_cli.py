@@ -48,6 +48,14 @@ def test_analyze_writes_series_summary_and_figures(tmp_path, capsys):
     assert (tmp_path / "fig5_foot_forces.png").read_bytes()[:4] == b"\x89PNG"
 
 
+def test_analyze_in_the_papers_support_mode_reports_the_jumps(tmp_path, capsys):
+    argv = ["analyze", "--support-mode", "paper", "--out", str(tmp_path), "--quiet"]
+    assert main([*argv, "--no-figures", "--rate", "50"]) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("joins"))
+    jump = float(line.split("largest jump ")[1].split(" deg")[0])
+    assert jump > 0.01  # the degree-6 fit's ends miss the swing's by a measurable angle
+
+
 def test_paper_prints_and_writes_every_number(tmp_path, capsys):
     assert main(["paper", "--out", str(tmp_path)]) == 0
     rows = json.loads((tmp_path / "paper.json").read_text())

@@ -206,6 +206,12 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         f"{summary['force_status_counts']}; max wrench residual "
         f"{summary['max_wrench_residual']:.2e}"
     )
+    info = result.info
+    print(
+        f"joins of swing and support ({info['support_mode']} support): largest jump "
+        f"{np.degrees(info['continuity_q_jump_rad']):.3g} deg in angle, "
+        f"{np.degrees(info['continuity_v_jump_rad_s']):.3g} deg/s in velocity"
+    )
     print("wrote " + ", ".join(str(p) for p in written), file=sys.stderr)
     return 0
 
