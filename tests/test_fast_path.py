@@ -15,6 +15,7 @@ import pytest
 from hexdyn import ForceOptions, GaitPlan, TrajectoryError, analyze, plan_motion
 from hexdyn.analysis import contact_groups, support_margins
 from hexdyn.dynamics import LOOP_MAX_SAMPLES, compute_dynamics_terms
+from hexdyn.errors import InputError
 from hexdyn.model import load_robot
 from hexdyn.stability import stability_over_time
 from hexdyn.trajectory import SwingParams, paired_poly_states, poly_states
@@ -142,6 +143,19 @@ def test_middle_points_of_many_swings_equal_one_at_a_time(rng):
         np.testing.assert_allclose(batch[i], single, atol=1e-14)
 
 
+def test_middle_points_with_an_axis_per_swing_equal_one_at_a_time(rng):
+    """Swings of several legs in one call: each row with its own leg's up and outward axes."""
+    p0, p1 = rng.normal(size=(6, 3)), rng.normal(size=(6, 3))
+    options = {"step_height_m": 0.025, "lateral_offset_m": 0.037}
+    up = rng.normal(size=(6, 3)) * [0.1, 0.1, 0.0] + [0.0, 0.0, 1.0]
+    outward = np.tile([0.0, 1.0, 0.0], (6, 1))
+    outward[3:] *= -1.0
+    batch = swing_middle_points(p0, p1, up_leg=up, outward_leg=outward, **options)
+    for i in range(6):
+        single = swing_middle_point(p0[i], p1[i], up_leg=up[i], outward_leg=outward[i], **options)
+        np.testing.assert_allclose(batch[i], single, rtol=0, atol=1e-14)
+
+
 def test_inverse_jacobians_equal_numpy_and_reject_a_stretched_leg(kinematics, rng):
     kin = kinematics[0]
     q = np.radians([60.0, -20.0, -60.0]) + 0.2 * rng.normal(size=(50, 3))
@@ -178,6 +192,57 @@ def test_fast_dynamics_equal_the_reference_per_sample(n, floating_base, rng):
         np.testing.assert_allclose(
             getattr(fast, field), getattr(reference, field), rtol=0, atol=ATOL, err_msg=field
         )
+
+
+def test_jacobian_blocks_equal_the_dense_jacobians(robot, rng):
+    """The vectorised kinematics keep each leg's columns; J^T f and J_base from them."""
+    states = random_states(robot, 40, rng)
+    fast = compute_dynamics_terms(robot, *states, n_threads=None)
+    reference = compute_dynamics_terms(robot, *states, method="reference")
+    blocks = fast.foot_jacobian_blocks
+    assert blocks is not None and reference.foot_jacobian_blocks is None
+    dense = reference.foot_jacobians
+    for leg_index, leg in enumerate(robot.legs):
+        np.testing.assert_array_equal(blocks.joint_columns[leg_index], list(leg.idx_v))
+        np.testing.assert_allclose(
+            blocks.joints[:, leg_index], dense[:, leg_index][..., list(leg.idx_v)], atol=ATOL
+        )
+    np.testing.assert_allclose(blocks.base, dense[..., :6], rtol=0, atol=ATOL)
+    np.testing.assert_allclose(fast.foot_jacobian_columns(0, 6), dense[..., :6], atol=ATOL)
+    forces = rng.normal(size=(40, robot.n_legs, 3))
+    np.testing.assert_allclose(
+        fast.jacobian_transpose_times(forces),
+        np.einsum("nlkv,nlk->nv", dense, forces),
+        rtol=0,
+        atol=ATOL,
+    )
+    np.testing.assert_allclose(
+        reference.jacobian_transpose_times(forces), np.einsum("nlkv,nlk->nv", dense, forces)
+    )
+
+
+def test_jacobian_blocks_of_shared_and_padded_chains(rng):
+    """Chains sharing a joint, or shorter than others (column -1): the same J^T f and J."""
+    from hexdyn.dynamics import FootJacobianBlocks
+
+    n, nv = 5, 10
+    joints = rng.normal(size=(n, 2, 3, 3))
+    joints[:, 1, :, 2] = 0.0  # the second leg's chain has two joints
+    blocks = FootJacobianBlocks(
+        joints=joints,
+        joint_columns=np.array([[6, 7, 8], [6, 9, -1]]),  # joint 6 carries both legs
+        base=rng.normal(size=(n, 2, 3, 6)),
+        base_columns=np.tile(np.arange(6), (2, 1)),
+    )
+    dense = blocks.dense(nv)
+    np.testing.assert_array_equal(dense[:, 1, :, 9], joints[:, 1, :, 1])
+    np.testing.assert_array_equal(dense[:, 1, :, 7:9], 0.0)
+    forces = rng.normal(size=(n, 2, 3))
+    np.testing.assert_allclose(
+        blocks.transpose_times(forces, nv), np.einsum("nlkv,nlk->nv", dense, forces), atol=1e-12
+    )
+    with pytest.raises(InputError, match=r"FootJacobianBlocks: joints .* must agree"):
+        FootJacobianBlocks(joints, np.array([[6, 7], [6, 9]]), blocks.base, blocks.base_columns)
 
 
 def test_fast_dynamics_on_one_thread(robot, rng):
@@ -430,3 +495,28 @@ def test_numpy_rnea_falls_back_to_pinocchio_for_other_trees(robot):
     model.armature[6:] = 0.01
     assert _rnea_tree(model) is None
     assert _rnea_tree(robot.model) is not None
+
+
+@pytest.mark.parametrize("gait", GAITS)
+def test_every_legs_phases_at_once_equal_each_legs(robot, gait):
+    """The planner's phases of all legs together equal one leg at a time (np.unique)."""
+    from hexdyn.motion import _all_leg_phases, _leg_phases, _Schedule
+
+    motion = plan_motion(robot, gait, rate_hz=50.0, cycles=2)
+    period = motion.plan.cycle_time_s
+    phase = motion.gait.leg_phase(motion.t, period)
+    schedule = _Schedule(
+        t=motion.t,
+        contact=phase.in_support,
+        start=np.round(motion.t[:, None] - phase.time_in_phase_s, 9),
+        support_time=motion.gait.support_duration_s(period),
+        swing_time=motion.gait.swing_duration_s(period),
+    )
+    for i, together in enumerate(_all_leg_phases(schedule)):
+        sup = np.flatnonzero(schedule.contact[:, i])
+        sampled, sup_phase = np.unique(schedule.start[sup, i], return_inverse=True)
+        np.testing.assert_array_equal(sampled, together.touchdowns[: len(sampled)])
+        one = _leg_phases(schedule, i)
+        np.testing.assert_array_equal(sup_phase.ravel(), together.sup_phase)
+        for field in ("sup", "swg", "sup_phase", "lifts", "swing_of", "touchdowns"):
+            np.testing.assert_array_equal(getattr(together, field), getattr(one, field))

@@ -14,6 +14,7 @@ Force models:
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -31,6 +32,7 @@ from hexdyn.contact import (
 from hexdyn.dynamics import METHODS, DynamicsTerms, compute_dynamics_terms
 from hexdyn.errors import InputError, ParameterError
 from hexdyn.gait import GaitPattern
+from hexdyn.kinematics import per_robot
 from hexdyn.model.robot import Robot
 from hexdyn.motion import GaitPlan, Motion, plan_motion, resolve_gait
 from hexdyn.result import GaitAnalysis
@@ -88,9 +90,9 @@ def _paper_wrench(robot: Robot, motion: Motion, rows: slice) -> tuple[np.ndarray
     """Reference points (the body's centre) and the body wrench of eq. 11, (n, 3), (n, 6)."""
     body = motion.body.position_world[rows]
     acc = motion.body.acceleration_world[rows]
-    wrench = paper_body_wrench(
-        robot.total_mass_kg, body, acc, body, gravity_world=tuple(robot.gravity_world)
-    )
+    # the mass is read from the model once per robot (it sums every body's inertia)
+    mass = per_robot(robot, "total_mass_kg", lambda: robot.total_mass_kg)
+    wrench = paper_body_wrench(mass, body, acc, body, gravity_world=tuple(robot.gravity_world))
     return body, wrench
 
 
@@ -122,7 +124,11 @@ def contact_groups(contact: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
 
 
 def support_margins(
-    com_world: np.ndarray, foot_positions_world: np.ndarray, contact: np.ndarray
+    com_world: np.ndarray,
+    foot_positions_world: np.ndarray,
+    contact: np.ndarray,
+    *,
+    groups: list[tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> np.ndarray:
     """Static stability margins of many samples at once, m (positive inside), (N,).
 
@@ -139,9 +145,12 @@ def support_margins(
         com_world: (N, 3) centre of mass, m, world frame.
         foot_positions_world: (N, n_legs, 3) foot positions, m, world frame.
         contact: (N, n_legs) bool, True where the foot supports.
+        groups: ``contact_groups(contact)`` when already computed.
     """
     margin = np.full(len(com_world), -np.inf)
-    for legs, rows in contact_groups(np.asarray(contact, dtype=bool)):
+    if groups is None:
+        groups = contact_groups(np.asarray(contact, dtype=bool))
+    for legs, rows in groups:
         if legs.size:
             margin[rows] = _hull_margins(
                 com_world[rows, :2], foot_positions_world[rows][:, legs, :2]
@@ -149,25 +158,39 @@ def support_margins(
     return margin
 
 
+@functools.lru_cache(maxsize=16)
+def _foot_pairs(k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The unordered pairs ``i < j`` and the ordered pairs ``a != b`` of k feet."""
+    i, j = np.triu_indices(k, 1)
+    a, b = (x.ravel() for x in np.nonzero(~np.eye(k, dtype=bool)))
+    return i, j, a, b
+
+
+def _norm2(x: np.ndarray) -> np.ndarray:
+    """Squared lengths of 2-vectors along the last axis."""
+    return x[..., 0] * x[..., 0] + x[..., 1] * x[..., 1]
+
+
 def _hull_margins(point: np.ndarray, feet: np.ndarray) -> np.ndarray:
     """Signed distances (s,) of points (s, 2) to the hulls of k feet each, (s, k, 2)."""
     k = feet.shape[1]
     rel = point[:, None, :] - feet  # (s, k, 2)
     if k == 1:
-        return -np.sqrt(np.sum(rel[:, 0] ** 2, axis=-1))
-    i, j = np.triu_indices(k, 1)
+        return -np.sqrt(_norm2(rel[:, 0]))
+    i, j, a, b = _foot_pairs(k)
     edge = feet[:, j] - feet[:, i]  # (s, P, 2)
-    length2 = np.sum(edge * edge, axis=-1)
-    along = np.sum(rel[:, i] * edge, axis=-1) / np.where(length2 > 0.0, length2, 1.0)
+    length2 = _norm2(edge)
+    along = (rel[:, i, 0] * edge[..., 0] + rel[:, i, 1] * edge[..., 1]) / np.where(
+        length2 > 0.0, length2, 1.0
+    )
     closest = feet[:, i] + np.clip(along, 0.0, 1.0)[..., None] * edge
-    outside = np.sqrt(np.min(np.sum((point[:, None, :] - closest) ** 2, axis=-1), axis=1))
+    outside = np.sqrt(np.min(_norm2(point[:, None, :] - closest), axis=1))
     # ordered pairs (a, b): the cross product of b - a with every foot - a
-    a, b = (x.ravel() for x in np.nonzero(~np.eye(k, dtype=bool)))
     ab = feet[:, b] - feet[:, a]  # (s, Q, 2)
     to_feet = feet[:, None, :, :] - feet[:, a][:, :, None, :]  # (s, Q, k, 2)
     turn = ab[..., None, 0] * to_feet[..., 1] - ab[..., None, 1] * to_feet[..., 0]  # (s, Q, k)
     has_area = np.max(np.abs(turn), axis=(1, 2)) > 1e-15
-    norm = np.sqrt(np.sum(ab * ab, axis=-1))
+    norm = np.sqrt(_norm2(ab))
     edge_of_hull = (np.min(turn, axis=-1) >= -1e-15) & (norm > 0.0)
     signed = (ab[..., 0] * rel[:, a, 1] - ab[..., 1] * rel[:, a, 0]) / np.where(norm > 0, norm, 1)
     signed = np.where(edge_of_hull, signed, np.inf)
@@ -181,11 +204,14 @@ def distribute_over_motion(
     terms: DynamicsTerms,
     rows: slice,
     options: ForceOptions,
+    *,
+    groups: list[tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Foot forces for the samples ``rows`` of a motion.
 
     Samples are grouped by contact pattern (which legs support); each group is solved in one
-    batched call.
+    batched call. ``groups`` is ``contact_groups(motion.contact[rows])`` when already
+    computed.
 
     Returns:
         ``foot_forces`` (n, n_legs, 3) N world, ``status`` (n,) int codes of
@@ -201,13 +227,13 @@ def distribute_over_motion(
         wrench_all = terms.rnea[:, :6]
     else:
         reference, wrench_all = _paper_wrench(robot, motion, rows)
-    for legs, sel in contact_groups(contact):
+    for legs, sel in contact_groups(contact) if groups is None else groups:
         if legs.size == 0:
             status[sel] = STATUS_NAMES.index("unbalanced")
             residual[sel] = np.linalg.norm(wrench_all[sel], axis=1)
             continue
         if options.model == "whole-body":
-            jac_base = terms.foot_jacobians[sel][:, legs, :, :6]  # (s, k, 3, 6)
+            jac_base = terms.foot_jacobian_columns(0, 6)[sel][:, legs]  # (s, k, 3, 6)
             maps = np.swapaxes(jac_base, -1, -2)  # (s, k, 6, 3): J_base^T per foot
             maps = np.concatenate(list(np.moveaxis(maps, 1, 0)), axis=-1)  # (s, 6, 3k)
         else:
@@ -292,34 +318,43 @@ def analyze(
     n = len(motion.t)
     say(f"planned {n} samples of {pattern.name} ({time.perf_counter() - clock:.2f} s)")
 
+    # one chunk: its groups are the motion's (the margins reuse them), its arrays the result's
+    groups = contact_groups(motion.contact) if n <= chunk_size else None
     n_joints = len(robot.joint_names)
-    foot_forces = np.zeros((n, robot.n_legs, 3))
-    status = np.zeros(n, dtype=np.int8)
-    residual = np.zeros(n)
-    tau = np.zeros((n, n_joints))
-    term_arrays = {key: np.zeros((n, n_joints)) for key in ("M", "H", "G", "F")}
-    base_residual = np.zeros((n, 6 if robot.floating_base else 0))
-    feet = np.zeros((n, robot.n_legs, 3))
-    com = np.zeros((n, 3))
+    if groups is None:
+        foot_forces = np.zeros((n, robot.n_legs, 3))
+        status = np.zeros(n, dtype=np.int8)
+        residual = np.zeros(n)
+        tau = np.zeros((n, n_joints))
+        term_arrays = {key: np.zeros((n, n_joints)) for key in ("M", "H", "G", "F")}
+        base_residual = np.zeros((n, 6 if robot.floating_base else 0))
+        feet = np.zeros((n, robot.n_legs, 3))
+        com = np.zeros((n, 3))
     for start in range(0, n, chunk_size):
         rows = slice(start, min(start + chunk_size, n))
         terms = compute_dynamics_terms(
             robot, motion.q[rows], motion.v[rows], motion.a[rows], method=method, n_threads=None
         )
-        f, s, r = distribute_over_motion(robot, motion, terms, rows, options)
+        f, s, r = distribute_over_motion(robot, motion, terms, rows, options, groups=groups)
         tau_chunk, parts = torques_from_terms(robot, terms, f)
-        foot_forces[rows], status[rows], residual[rows], tau[rows] = f, s, r, tau_chunk
-        for key in term_arrays:
-            term_arrays[key][rows] = parts[key]
-        base_residual[rows] = parts.base_residual
-        feet[rows] = terms.foot_positions_world
-        com[rows] = terms.com_world
+        if groups is not None:
+            foot_forces, status, residual, tau = f, s, r, tau_chunk
+            term_arrays = {key: parts[key] for key in ("M", "H", "G", "F")}
+            base_residual = parts.base_residual
+            feet, com = terms.foot_positions_world, terms.com_world
+        else:
+            foot_forces[rows], status[rows], residual[rows], tau[rows] = f, s, r, tau_chunk
+            for key in term_arrays:
+                term_arrays[key][rows] = parts[key]
+            base_residual[rows] = parts.base_residual
+            feet[rows] = terms.foot_positions_world
+            com[rows] = terms.com_world
         say(f"dynamics, forces and torques: {rows.stop}/{n} samples")
 
     if method == "reference":
         margin = stability_over_time(motion.t, com, feet, motion.contact).margin_m
     else:
-        margin = support_margins(com, feet, motion.contact)
+        margin = support_margins(com, feet, motion.contact, groups=groups)
     labels = np.array(STATUS_NAMES, dtype=object)[status].astype(str)
     problems = int(np.count_nonzero(status))
     if problems:

@@ -40,12 +40,13 @@ import threading
 import weakref
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, TypeVar
+from typing import Any, TypeVar, overload
 
 import numpy as np
 import pinocchio as pin
 
 from hexdyn.errors import InputError, ModelError
+from hexdyn.kinematics import per_robot
 from hexdyn.model.robot import Robot
 
 _T = TypeVar("_T")
@@ -66,6 +67,124 @@ _PARALLEL_MIN_ROWS = 48  # smallest RNEA batch (2 rows a state) worth running on
 
 
 @dataclass(frozen=True, eq=False)
+class FootJacobianBlocks:
+    """The columns of the foot Jacobians that can be nonzero: each leg's chain, per leg.
+
+    A foot moves only with the joints between the root and its frame: the floating base (if
+    any) and the leg's own chain. Those columns, in the layout of
+    :attr:`DynamicsTerms.foot_jacobians` (linear part, world-aligned axes), are kept per leg;
+    every other column is zero. A column index of -1 pads a chain shorter than the others (its
+    block column is zero).
+
+    Attributes:
+        joints: the columns of each leg's chain joints, m/rad, (N, n_legs, 3, n_chain).
+        joint_columns: the v index of each of those columns, (n_legs, n_chain) int.
+        base: the columns of the floating base of each leg's chain (base-frame velocity;
+            dimensionless, then m/rad), (N, n_legs, 3, n_base), n_base = 6 or 0.
+        base_columns: the v index of each base column, (n_legs, n_base) int.
+
+    Raises:
+        InputError: the shapes of the blocks and their column indices do not agree.
+    """
+
+    joints: np.ndarray
+    joint_columns: np.ndarray
+    base: np.ndarray
+    base_columns: np.ndarray
+
+    def __post_init__(self) -> None:
+        n, n_legs = np.shape(self.joints)[:2] if np.ndim(self.joints) >= 2 else (0, 0)
+        if (
+            np.ndim(self.joints) != 4
+            or np.ndim(self.base) != 4
+            or self.joints.shape[2] != 3
+            or self.joint_columns.shape != (n_legs, self.joints.shape[3])
+            or self.base.shape[:3] != (n, n_legs, 3)
+            or self.base_columns.shape != (n_legs, self.base.shape[3])
+        ):
+            raise InputError(
+                "FootJacobianBlocks: joints (N, n_legs, 3, c), joint_columns (n_legs, c), base "
+                "(N, n_legs, 3, b) and base_columns (n_legs, b) must agree, got "
+                f"{self.joints.shape}, {self.joint_columns.shape}, {self.base.shape}, "
+                f"{self.base_columns.shape}"
+            )
+        flat = self.joint_columns.ravel()
+        # every joint column once: J^T f's joint rows are one scatter
+        disjoint = bool(np.all(flat >= 0) and len(set(flat.tolist())) == flat.size)
+        object.__setattr__(self, "_joints_disjoint", disjoint)
+        # one floating base carries every leg: J^T f's base rows are one sum over the legs
+        shared = self.base_columns.shape[1] == 0 or bool(
+            np.all(self.base_columns >= 0) and np.all(self.base_columns == self.base_columns[0])
+        )
+        object.__setattr__(self, "_base_shared", shared)
+
+    def _pairs(self) -> list[tuple[int, int, int, bool]]:
+        """(leg, block column, v index, base?) of every real column."""
+        out = []
+        for base, columns in ((False, self.joint_columns), (True, self.base_columns)):
+            for leg, row in enumerate(columns):
+                out += [(leg, c, int(iv), base) for c, iv in enumerate(row) if iv >= 0]
+        return out
+
+    def dense(self, nv: int) -> np.ndarray:
+        """The full foot Jacobians, (N, n_legs, 3, nv)."""
+        out = np.zeros((self.joints.shape[0], self.joints.shape[1], 3, nv))
+        for leg, c, iv, base in self._pairs():
+            out[:, leg, :, iv] = (self.base if base else self.joints)[:, leg, :, c]
+        return out
+
+    def transpose_times(self, foot_forces: np.ndarray, nv: int) -> np.ndarray:
+        """``sum over legs of J_leg^T f_leg``, (N, nv), of foot forces (N, n_legs, 3)."""
+        n = foot_forces.shape[0]
+        # samples last (the vectorised kinematics' own layout: no copy of the blocks)
+        force = np.transpose(foot_forces, (1, 2, 0))[:, None]  # (n_legs, 1, 3, N)
+        parts = []
+        for block in (self.joints, self.base):
+            block_t = np.transpose(block, (1, 3, 2, 0))  # (n_legs, c, 3, N)
+            part = block_t[:, :, 0] * force[:, :, 0]
+            part += block_t[:, :, 1] * force[:, :, 1]
+            part += block_t[:, :, 2] * force[:, :, 2]
+            parts.append(part)  # (n_legs, c, N)
+        joint_part, base_part = parts
+        out = np.zeros((nv, n))
+        if self._joints_disjoint and self._base_shared:  # type: ignore[attr-defined]
+            out[self.joint_columns.ravel()] = joint_part.reshape(-1, n)
+            if self.base_columns.shape[1]:
+                out[self.base_columns[0]] += base_part.sum(axis=0)
+            return out.T
+        for leg, c, iv, base in self._pairs():
+            out[iv] += (base_part if base else joint_part)[leg, c]
+        return out.T
+
+
+class _DenseJacobians:
+    """:attr:`DynamicsTerms.foot_jacobians`: given, or assembled from the blocks when read."""
+
+    _slot = "_foot_jacobians"
+
+    @overload
+    def __get__(self, obj: None, owner: type) -> None: ...
+
+    @overload
+    def __get__(self, obj: object, owner: type) -> np.ndarray: ...
+
+    def __get__(self, obj: object | None, owner: type) -> np.ndarray | None:
+        if obj is None:  # no default: the dataclass's field stays required
+            raise AttributeError("foot_jacobians")
+        value: np.ndarray | None = obj.__dict__.get(self._slot)
+        if value is None:
+            blocks = obj.foot_jacobian_blocks  # type: ignore[attr-defined]
+            if blocks is None:
+                raise InputError("DynamicsTerms needs foot_jacobians or foot_jacobian_blocks")
+            value = blocks.dense(obj.nv)  # type: ignore[attr-defined]
+            obj.__dict__[self._slot] = value
+        return value
+
+    def __set__(self, obj: object, value: np.ndarray | None) -> None:
+        obj.__dict__[self._slot] = value
+
+
+@dataclass(frozen=True, eq=False)
 class DynamicsTerms:
     """The contact-free dynamics terms and the foot kinematics of a batch of N states.
 
@@ -80,22 +199,29 @@ class DynamicsTerms:
         rnea: the inverse dynamics without contact, M qdd + H + G, (N, nv).
         foot_jacobians: foot Jacobians, linear part in world-aligned axes (foot velocity in
             m/s = ``J @ v``; m/rad in the rotation columns, dimensionless in the
-            base-translation ones), (N, n_legs, 3, nv), legs in ``robot.legs`` order.
+            base-translation ones), (N, n_legs, 3, nv), legs in ``robot.legs`` order. When
+            only ``foot_jacobian_blocks`` is given (the fast method's vectorised kinematics),
+            assembled from them when first read, then kept.
         foot_positions_world: foot-frame origins, m, world frame, (N, n_legs, 3).
         com_world: centre of mass of the robot, m, world frame, (N, 3); as Pinocchio's
             ``centerOfMass``, of the moving bodies only (with a fixed base the trunk is welded
             to the world and left out).
         method: the method that computed the terms, ``"fast"`` or ``"reference"``.
+        foot_jacobian_blocks: the same Jacobians' nonzero columns per leg
+            (:class:`FootJacobianBlocks`), or None.
     """
 
     inertial: np.ndarray
     nonlinear_h: np.ndarray
     gravity: np.ndarray
     rnea: np.ndarray
-    foot_jacobians: np.ndarray
-    foot_positions_world: np.ndarray
-    com_world: np.ndarray
+    # an array, or None with the blocks; the descriptor gives no default (the field stays
+    # required), which mypy cannot see
+    foot_jacobians: _DenseJacobians = _DenseJacobians()
+    foot_positions_world: np.ndarray  # type: ignore[misc]
+    com_world: np.ndarray  # type: ignore[misc]
     method: str = "fast"
+    foot_jacobian_blocks: FootJacobianBlocks | None = None
 
     def __post_init__(self) -> None:
         if np.ndim(self.inertial) != 2 or np.ndim(self.foot_positions_world) != 3:
@@ -111,17 +237,41 @@ class DynamicsTerms:
             "nonlinear_h": (n, nv),
             "gravity": (n, nv),
             "rnea": (n, nv),
-            "foot_jacobians": (n, n_legs, 3, nv),
             "foot_positions_world": (n, n_legs, 3),
             "com_world": (n, 3),
         }
+        given_dense = self.__dict__.get(_DenseJacobians._slot)
+        blocks = self.foot_jacobian_blocks
+        if given_dense is not None or blocks is None:
+            expected["foot_jacobians"] = (n, n_legs, 3, nv)
         for name, shape in expected.items():
             value = getattr(self, name)
             given = value.shape if isinstance(value, np.ndarray) else np.shape(value)
             if given != shape:
                 raise InputError(f"DynamicsTerms.{name} must have shape {shape}, got {given}")
+        if blocks is not None:
+            if not isinstance(blocks, FootJacobianBlocks) or blocks.joints.shape[:2] != (
+                n,
+                n_legs,
+            ):
+                raise InputError(
+                    "DynamicsTerms.foot_jacobian_blocks must be FootJacobianBlocks of "
+                    f"{n} samples and {n_legs} legs"
+                )
+            columns = np.concatenate([blocks.joint_columns.ravel(), blocks.base_columns.ravel()])
+            if columns.size and int(columns.max()) >= nv:
+                raise InputError(
+                    f"DynamicsTerms.foot_jacobian_blocks name column {int(columns.max())}, "
+                    f"beyond nv = {nv}"
+                )
         if self.method not in METHODS:
             raise InputError(f"unknown method {self.method!r}; valid: {', '.join(METHODS)}")
+
+    def __repr__(self) -> str:
+        return (
+            f"DynamicsTerms(n_samples={self.n_samples}, nv={self.nv}, n_legs={self.n_legs}, "
+            f"method={self.method!r})"
+        )
 
     @property
     def n_samples(self) -> int:
@@ -137,6 +287,32 @@ class DynamicsTerms:
     def n_legs(self) -> int:
         """Number of legs (feet)."""
         return int(self.foot_positions_world.shape[1])
+
+    def jacobian_transpose_times(self, foot_forces: np.ndarray) -> np.ndarray:
+        """The generalized force of foot forces, ``sum over legs of J_leg^T f_leg``, (N, nv).
+
+        Args:
+            foot_forces: (N, n_legs, 3), N, world frame.
+        """
+        blocks = self.foot_jacobian_blocks
+        if blocks is not None:
+            return blocks.transpose_times(foot_forces, self.nv)
+        return np.einsum("nlkv,nlk->nv", self.foot_jacobians, foot_forces)
+
+    def foot_jacobian_columns(self, start: int, stop: int) -> np.ndarray:
+        """The columns ``start:stop`` of every foot Jacobian, (N, n_legs, 3, stop - start).
+
+        Taken from the blocks when those columns are the floating base of every leg (the
+        whole-body force model's ``J_base``), without assembling the full Jacobians.
+        """
+        blocks = self.foot_jacobian_blocks
+        if (
+            blocks is not None
+            and blocks.base_columns.shape[1] == stop - start
+            and np.all(blocks.base_columns == np.arange(start, stop))
+        ):
+            return blocks.base
+        return self.foot_jacobians[..., start:stop]
 
 
 # --------------------------------------------------------------------------- input checks
@@ -401,26 +577,43 @@ def _gather(arrays: np.ndarray, index: list[int]) -> np.ndarray:
     return arrays[index]
 
 
-def _kinematics_vectorised(
-    robot: Robot, q: np.ndarray, codes: list[int]
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Foot Jacobians, foot positions, centre of mass and G, vectorised over the samples.
+def _joint_trig(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cosines and sines of every configuration coordinate, samples last, (nq, N) each.
 
-    The joints of one depth in the tree are placed together, ``oMi = oMparent * placement *
-    M_joint(q)``, in arrays of their own with the samples along the last axis. A path from the
-    root to a foot has one joint at each depth, so every depth adds one Jacobian column per
-    leg: ``axis × (p_foot - o_i)`` (world axes) for a revolute joint; ``[R, -skew(p_foot -
-    o_base) R]`` for a free flyer (its velocity is in the base frame). Gravity: with ``m_j``
-    and ``s_j`` the mass and first moment (``sum m c``) of the bodies a joint carries,
-    ``G_j = -z_j . ((s_j - m_j o_j) × g)`` for a revolute joint; a free flyer's rows are
-    ``-m_j R^T g`` and ``-R^T ((s_j - m_j o_j) × g)``.
-
-    Returns:
-        foot Jacobians (N, n_legs, 3, nv), foot positions (N, n_legs, 3), centre of mass
-        (N, 3) and generalized gravity (N, nv).
+    Computed once for the vectorised kinematics and RNEA (which read the joint angles' rows).
     """
+    q_t = q.T
+    return np.cos(q_t), np.sin(q_t)
+
+
+@dataclass(frozen=True, eq=False)
+class _KinematicLayout:
+    """What :func:`_kinematics_vectorised` reads from a robot, gathered once per robot.
+
+    Per depth of the tree (root first): the placements, the parents' positions in the depth
+    above, the revolute joints grouped by axis, the free flyers, the Jacobian columns each
+    depth fills and the subtrees' masses; per leg, its foot frame and its chain's columns.
+    """
+
+    depths: list[dict[str, Any]]
+    feet: list[tuple[int, int]]  # (depth, slot) of each foot's joint
+    foot_offset: np.ndarray  # (n_legs, 3)
+    joint_columns: np.ndarray  # (n_legs, n_chain)
+    base_columns: np.ndarray  # (n_legs, n_base)
+    total_mass: float
+
+
+def _contiguous(rows: list[int]) -> slice | list[int]:
+    """A run of consecutive indices as a slice, else the list."""
+    if rows and rows == list(range(rows[0], rows[-1] + 1)):
+        return slice(rows[0], rows[-1] + 1)
+    return rows
+
+
+def _kinematic_layout(robot: Robot, codes: list[int]) -> _KinematicLayout:
+    """The :class:`_KinematicLayout` of a robot whose joints have the given codes."""
     model = robot.model
-    n, nj, nv, n_legs = q.shape[0], model.njoints, model.nv, robot.n_legs
+    nj = model.njoints
     parents = list(model.parents)
     idx_q, idx_v = list(model.idx_qs), list(model.idx_vs)
     code = [0, *codes]
@@ -432,125 +625,212 @@ def _kinematics_vectorised(
     for joints in levels:
         for s_, j in enumerate(joints):
             slot[j] = s_
-    q_t = np.ascontiguousarray(q.T)  # (nq, N)
+    frames = [model.frames[leg.foot_frame_id] for leg in robot.legs]
+    foot_joint = [int(frame.parentJoint) for frame in frames]
+    chains = [list(model.supports[j])[1:] for j in foot_joint]
+    flyer_of = [next((j for j in chain if code[j] == _FREE_FLYER), None) for chain in chains]
+    joint_chains = [[j for j in chain if code[j] != _FREE_FLYER] for chain in chains]
+    n_legs = len(frames)
+    n_chain = max(len(chain) for chain in joint_chains)
+    joint_columns = np.full((n_legs, n_chain), -1, dtype=np.intp)
+    for leg_index, chain in enumerate(joint_chains):
+        joint_columns[leg_index, : len(chain)] = [idx_v[j] for j in chain]
+    n_base = 6 if any(j is not None for j in flyer_of) else 0
+    base_columns = np.full((n_legs, n_base), -1, dtype=np.intp)
+    for leg_index, flyer in enumerate(flyer_of):
+        if flyer is not None:
+            base_columns[leg_index] = np.arange(idx_v[flyer], idx_v[flyer] + 6)
+
+    masses = [np.array([model.inertias[j].mass for j in joints]) for joints in levels]
+    sub_mass = [m.copy() for m in masses]
+    for d in range(len(levels) - 1, 0, -1):
+        np.add.at(sub_mass[d - 1], [slot[parents[j]] for j in levels[d]], sub_mass[d])
+
+    depths: list[dict[str, Any]] = []
+    for d, joints in enumerate(levels):
+        k = len(joints)
+        placement_rot = np.array([model.jointPlacements[j].rotation for j in joints])
+        up = None if d == 0 else [slot[parents[j]] for j in joints]
+        axis_groups = []
+        for axis, (i, c) in enumerate(_MIXED_COLUMNS):
+            group = [g for g, j in enumerate(joints) if code[j] == axis]
+            if group:
+                rows = [idx_q[joints[g]] for g in group]
+                axis_groups.append((axis, i, c, group, len(group) == k, rows))
+        flyers = [(g, idx_q[j], idx_v[j]) for g, j in enumerate(joints) if code[j] == _FREE_FLYER]
+        revolute = [g for g, j in enumerate(joints) if code[j] != _FREE_FLYER]
+        # the Jacobian columns of this depth: the joint at this depth on each leg's path
+        legs = [i for i, chain in enumerate(chains) if len(chain) > d]
+        on_path = [chains[i][d] for i in legs]
+        jac_flyers = []
+        for j in sorted({j for j in on_path if code[j] == _FREE_FLYER}):
+            carried = [g for g, jj in enumerate(on_path) if jj == j]  # the legs it carries
+            jac_flyers.append((slot[j], carried, _contiguous([legs[g] for g in carried])))
+        on_revolute = [g for g, j in enumerate(on_path) if code[j] != _FREE_FLYER]
+        jac_axes = [code[on_path[g]] for g in on_revolute]
+        at = [joint_chains[legs[g]].index(on_path[g]) for g in on_revolute]
+        rows_rev = [legs[g] for g in on_revolute]
+        depths.append(
+            {
+                "k": k,
+                "placement_rot": placement_rot,
+                "placement_pos": np.array([model.jointPlacements[j].translation for j in joints]),
+                "identity": bool(np.all(placement_rot == np.eye(3))),
+                "up": up,
+                "up_all": up is not None and up == list(range(len(levels[d - 1]))),
+                "axis_groups": axis_groups,
+                "flyers": flyers,
+                "revolute": revolute,
+                "revolute_axes": [code[joints[g]] for g in revolute],
+                "revolute_columns": [idx_v[joints[g]] for g in revolute],
+                "legs": legs,
+                "where": [slot[j] for j in on_path],
+                "jac_flyers": jac_flyers,
+                "on_revolute": on_revolute,
+                "uniform": len(on_revolute) == len(legs) and len(set(jac_axes)) == 1,
+                "jac_axes": jac_axes,
+                "jac_target": (
+                    (_contiguous(rows_rev), at[0])
+                    if len(set(at)) == 1 and isinstance(_contiguous(rows_rev), slice)
+                    else (rows_rev, at)
+                ),
+                "masses": masses[d],
+                "levers": np.array([model.inertias[j].lever for j in joints]),
+                "sub_mass": sub_mass[d],
+            }
+        )
+    return _KinematicLayout(
+        depths=depths,
+        feet=[(depth[j] - 1, slot[j]) for j in foot_joint],
+        foot_offset=np.array([frame.placement.translation for frame in frames]),
+        joint_columns=joint_columns,
+        base_columns=base_columns,
+        total_mass=sum(float(m.sum()) for m in masses),
+    )
+
+
+def _kinematics_vectorised(
+    robot: Robot,
+    q: np.ndarray,
+    codes: list[int],
+    trig: tuple[np.ndarray, np.ndarray] | None = None,
+) -> tuple[FootJacobianBlocks, np.ndarray, np.ndarray, np.ndarray]:
+    """Foot Jacobians, foot positions, centre of mass and G, vectorised over the samples.
+
+    The joints of one depth in the tree are placed together, ``oMi = oMparent * placement *
+    M_joint(q)``, in arrays of their own with the samples along the last axis. A path from the
+    root to a foot has one joint at each depth, so every depth adds one Jacobian column per
+    leg: ``axis × (p_foot - o_i)`` (world axes) for a revolute joint; ``[R, -skew(p_foot -
+    o_base) R]`` for a free flyer (its velocity is in the base frame). Gravity: with ``m_j``
+    and ``s_j`` the mass and first moment (``sum m c``) of the bodies a joint carries,
+    ``G_j = -z_j . ((s_j - m_j o_j) × g)`` for a revolute joint; a free flyer's rows are
+    ``-m_j R^T g`` and ``-R^T ((s_j - m_j o_j) × g)``. ``trig`` is ``_joint_trig(q)``
+    when already computed (the vectorised RNEA reads the same cosines and sines).
+
+    Returns:
+        the foot Jacobians' nonzero columns per leg (:class:`FootJacobianBlocks`), foot
+        positions (N, n_legs, 3), centre of mass (N, 3) and generalized gravity (N, nv).
+    """
+    model = robot.model
+    layout: _KinematicLayout = per_robot(
+        robot, "vectorised_kinematics", lambda: _kinematic_layout(robot, codes)
+    )
+    n, nv, n_legs = q.shape[0], model.nv, robot.n_legs
+    q_t = q.T  # (nq, N)
+    cos_q, sin_q = trig if trig is not None else _joint_trig(q)
     g_world = np.asarray(model.gravity.linear, dtype=float)
 
     # forward kinematics, one depth at a time: rot (k, 3, 3, N), pos (k, 3, N) per depth
     rots: list[np.ndarray] = []
     poss: list[np.ndarray] = []
-    for d, joints in enumerate(levels):
-        k = len(joints)
-        placement_rot = np.array([model.jointPlacements[j].rotation for j in joints])
-        placement_pos = np.array([model.jointPlacements[j].translation for j in joints])
+    for d, level in enumerate(layout.depths):
+        k = level["k"]
+        placement_rot, placement_pos = level["placement_rot"], level["placement_pos"]
         if d == 0:  # children of the universe
             rot_in = np.broadcast_to(placement_rot[..., None], (k, 3, 3, n))
             pos = np.broadcast_to(placement_pos[..., None], (k, 3, n)).copy()
         else:
-            up = [slot[parents[j]] for j in joints]
+            up = level["up"]
             rot_parent, pos_parent = _gather(rots[d - 1], up), _gather(poss[d - 1], up)
             pos = pos_parent + np.einsum("kabn,kb->kan", rot_parent, placement_pos)
-            if np.all(placement_rot == np.eye(3)):
+            if level["identity"]:
                 rot_in = np.broadcast_to(rot_parent, (k, 3, 3, n))
             else:
                 rot_in = np.einsum("kabn,kbc->kacn", rot_parent, placement_rot)
         rot = np.empty((k, 3, 3, n))
-        kinds = [code[j] for j in joints]
-        for axis, (i, c) in enumerate(_MIXED_COLUMNS):
-            group = [g for g, kind in enumerate(kinds) if kind == axis]
-            if not group:
-                continue
-            every = len(group) == k
+        for axis, i, c, group, every, rows in level["axis_groups"]:
             sel = slice(None) if every else group
-            angles = q_t[[idx_q[joints[g]] for g in group]][:, None, :]  # (g, 1, N)
-            cos, sin = np.cos(angles), np.sin(angles)
+            cos, sin = cos_q[rows][:, None, :], sin_q[rows][:, None, :]  # (g, 1, N)
             col_i, col_c = rot_in[sel, :, i, :], rot_in[sel, :, c, :]
-            if every:
-                rot[:, :, axis, :] = rot_in[:, :, axis, :]
-                rot[:, :, i, :] = cos * col_i + sin * col_c
-                rot[:, :, c, :] = cos * col_c - sin * col_i
-            else:
-                rot[group, :, axis, :] = rot_in[group, :, axis, :]
-                rot[group, :, i, :] = cos * col_i + sin * col_c
-                rot[group, :, c, :] = cos * col_c - sin * col_i
-        for g, kind in enumerate(kinds):
-            if kind == _FREE_FLYER:
-                iq = idx_q[joints[g]]
-                rot_joint = np.moveaxis(_quaternion_to_rotation(q[:, iq + 3 : iq + 7]), 0, -1)
-                rot[g] = np.einsum("abn,bcn->acn", rot_in[g], rot_joint)
-                pos[g] = pos[g] + np.einsum("abn,bn->an", rot_in[g], q_t[iq : iq + 3])
+            rot[sel, :, axis, :] = rot_in[sel, :, axis, :]
+            rot[sel, :, i, :] = cos * col_i + sin * col_c
+            rot[sel, :, c, :] = cos * col_c - sin * col_i
+        for g, iq, _ in level["flyers"]:
+            rot_joint = np.moveaxis(_quaternion_to_rotation(q[:, iq + 3 : iq + 7]), 0, -1)
+            rot[g] = np.einsum("abn,bcn->acn", rot_in[g], rot_joint)
+            pos[g] = pos[g] + np.einsum("abn,bn->an", rot_in[g], q_t[iq : iq + 3])
         rots.append(rot)
         poss.append(pos)
 
-    frames = [model.frames[leg.foot_frame_id] for leg in robot.legs]
-    foot_joint = [frame.parentJoint for frame in frames]
-    foot_offset = np.array([frame.placement.translation for frame in frames])
     feet = np.empty((n_legs, 3, n))
-    for leg_index, j in enumerate(foot_joint):
-        rot, pos = rots[depth[j] - 1][slot[j]], poss[depth[j] - 1][slot[j]]
-        feet[leg_index] = pos + np.einsum("abn,b->an", rot, foot_offset[leg_index])
+    for leg_index, (d, s_) in enumerate(layout.feet):
+        feet[leg_index] = poss[d][s_] + np.einsum(
+            "abn,b->an", rots[d][s_], layout.foot_offset[leg_index]
+        )
 
-    # foot Jacobians, one depth at a time: the joint of that depth on each leg's path
-    jac = np.zeros((n, n_legs, 3, nv))
-    chains = [list(model.supports[int(j)])[1:] for j in foot_joint]
-    for d in range(len(levels)):
-        legs = [i for i, chain in enumerate(chains) if len(chain) > d]
+    # foot Jacobians, one depth at a time: the joint of that depth on each leg's path. Per
+    # leg, only its chain's columns: the revolute joints (block column = their position on
+    # the chain) and the free flyer (6 columns), samples last while they are filled.
+    joint_blocks = np.zeros((n_legs, layout.joint_columns.shape[1], 3, n))
+    base_blocks = np.zeros((n_legs, layout.base_columns.shape[1], 3, n))
+    for d, level in enumerate(layout.depths):
+        legs = level["legs"]
         if not legs:
             continue
-        on_path = [chains[i][d] for i in legs]
-        where = [slot[j] for j in on_path]
+        where = level["where"]
         rot, pos = _gather(rots[d], where), _gather(poss[d], where)  # (l, 3, 3, N), (l, 3, N)
-        lever = feet[legs] - pos  # (l, 3, N)
-        revolute = [g for g, j in enumerate(on_path) if code[j] != _FREE_FLYER]
-        for j in sorted({j for j in on_path if code[j] == _FREE_FLYER}):
-            carried = [g for g, jj in enumerate(on_path) if jj == j]  # the legs it carries
-            rows = [legs[g] for g in carried]
-            sel = (
-                slice(rows[0], rows[-1] + 1) if rows == list(range(rows[0], rows[-1] + 1)) else rows
-            )
-            iv, rot_j = idx_v[j], rots[d][slot[j]]
-            jac[:, sel, :, iv : iv + 3] = np.ascontiguousarray(np.moveaxis(rot_j, -1, 0))[:, None]
-            # column c of -skew(lever) R is R[:, c] × lever
-            angular = _cross(
-                np.moveaxis(rot_j, 1, 0)[:, None], lever[carried][None]
-            )  # (c, l, 3, N)
-            jac[:, sel, :, iv + 3 : iv + 6] = np.transpose(angular, (3, 1, 2, 0))
+        lever = feet[_contiguous(legs)] - pos  # (l, 3, N)
+        for s_, carried, sel in level["jac_flyers"]:
+            rot_j = np.swapaxes(rots[d][s_], 0, 1)[None]  # columns of R along axis 1
+            # columns 0-2: R[:, c]; columns 3-5: R[:, c] × lever (-skew(lever) R)
+            base_blocks[sel, :3] = rot_j
+            base_blocks[sel, 3:] = _cross(rot_j, lever[_contiguous(carried)][:, None])
+        revolute = level["on_revolute"]
         if revolute:
-            axes = [code[on_path[g]] for g in revolute]
+            axes = level["jac_axes"]
             picked = (
                 rot if rot.shape[0] == len(legs) else np.broadcast_to(rot, (len(legs), 3, 3, n))
             )
-            if len(revolute) == len(legs) and len(set(axes)) == 1:
-                axis_world = picked[:, :, axes[0], :]  # (l, 3, N)
-                columns = _cross(axis_world, lever)
+            if level["uniform"]:
+                columns = _cross(picked[:, :, axes[0], :], lever)  # (l, 3, N)
             else:
-                axis_world = picked[revolute, :, axes, :]
-                columns = _cross(axis_world, lever[revolute])
-            rows = [legs[g] for g in revolute]
-            cols = [idx_v[on_path[g]] for g in revolute]
-            jac[:, rows, :, cols] = columns.transpose(0, 2, 1)
+                columns = _cross(picked[revolute, :, axes, :], lever[revolute])
+            rows, at = level["jac_target"]
+            joint_blocks[rows, at] = columns
+    blocks = FootJacobianBlocks(
+        joints=joint_blocks.transpose(3, 0, 2, 1),
+        joint_columns=layout.joint_columns,
+        base=base_blocks.transpose(3, 0, 2, 1),
+        base_columns=layout.base_columns,
+    )
 
-    # centre of mass, then the subtrees' masses and first moments (deepest depth first)
-    masses = [np.array([model.inertias[j].mass for j in joints]) for joints in levels]
+    # centre of mass, then the subtrees' first moments (deepest depth first)
     moments = []
-    for d, joints in enumerate(levels):
-        levers = np.array([model.inertias[j].lever for j in joints])
-        com_links = poss[d] + np.einsum("kabn,kb->kan", rots[d], levers)
-        moments.append(masses[d][:, None, None] * com_links)
-    total = sum(float(m.sum()) for m in masses)
-    com = sum(moment.sum(axis=0) for moment in moments) / total
-    sub_mass = [m.copy() for m in masses]
-    for d in range(len(levels) - 1, 0, -1):
-        up = [slot[parents[j]] for j in levels[d]]
-        if up == list(range(len(levels[d - 1]))):
+    for d, level in enumerate(layout.depths):
+        com_links = poss[d] + np.einsum("kabn,kb->kan", rots[d], level["levers"])
+        moments.append(level["masses"][:, None, None] * com_links)
+    com = sum(moment.sum(axis=0) for moment in moments) / layout.total_mass
+    for d in range(len(layout.depths) - 1, 0, -1):
+        level = layout.depths[d]
+        if level["up_all"]:
             moments[d - 1] = moments[d - 1] + moments[d]
-            sub_mass[d - 1] = sub_mass[d - 1] + sub_mass[d]
         else:
             moments[d - 1] = moments[d - 1].copy()
-            np.add.at(moments[d - 1], up, moments[d])
-            np.add.at(sub_mass[d - 1], up, sub_mass[d])
+            np.add.at(moments[d - 1], level["up"], moments[d])
     gravity = np.empty((n, nv))
-    for d, joints in enumerate(levels):
-        arm = moments[d] - sub_mass[d][:, None, None] * poss[d]  # (k, 3, N)
+    for d, level in enumerate(layout.depths):
+        sub_mass = level["sub_mass"]
+        arm = moments[d] - sub_mass[:, None, None] * poss[d]  # (k, 3, N)
         # (s_j - m_j o_j) × g
         torque = np.stack(
             [
@@ -560,19 +840,21 @@ def _kinematics_vectorised(
             ],
             axis=1,
         )
-        for g, j in enumerate(joints):
-            iv = idx_v[j]
-            if code[j] == _FREE_FLYER:
-                rot_j = rots[d][g]
-                gravity[:, iv : iv + 3] = -sub_mass[d][g] * np.einsum("abn,a->nb", rot_j, g_world)
-                gravity[:, iv + 3 : iv + 6] = -np.einsum("abn,an->nb", rot_j, torque[g])
-        revolute = [g for g, j in enumerate(joints) if code[j] != _FREE_FLYER]
+        for g, _, iv in level["flyers"]:
+            rot_j = rots[d][g]
+            gravity[:, iv : iv + 3] = -sub_mass[g] * np.einsum("abn,a->nb", rot_j, g_world)
+            gravity[:, iv + 3 : iv + 6] = -np.einsum("abn,an->nb", rot_j, torque[g])
+        revolute = level["revolute"]
         if revolute:
-            axes = [code[joints[g]] for g in revolute]
-            axis_world = rots[d][revolute, :, axes, :]  # (r, 3, N)
+            axis_world = rots[d][revolute, :, level["revolute_axes"], :]  # (r, 3, N)
             values = -np.sum(axis_world * torque[revolute], axis=1)  # (r, N)
-            gravity[:, [idx_v[joints[g]] for g in revolute]] = values.T
-    return jac, np.ascontiguousarray(feet.transpose(2, 0, 1)), np.ascontiguousarray(com.T), gravity
+            gravity[:, level["revolute_columns"]] = values.T
+    return (
+        blocks,
+        np.ascontiguousarray(feet.transpose(2, 0, 1)),
+        np.ascontiguousarray(com.T),
+        gravity,
+    )
 
 
 @dataclass(frozen=True)
@@ -664,7 +946,12 @@ def _add_to_parents(parents: np.ndarray, children: np.ndarray, up: list[int]) ->
 
 
 def _rnea_vectorised(
-    model: pin.Model, tree: _RneaTree, q: np.ndarray, v: np.ndarray, a: np.ndarray
+    model: pin.Model,
+    tree: _RneaTree,
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    trig: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """M(q) qdd and H(q, qd) of every sample: one forward and one backward pass of RNEA.
 
@@ -684,12 +971,14 @@ def _rnea_vectorised(
         q: configurations (N, nq).
         v: velocities (N, nv).
         a: accelerations (N, nv).
+        trig: ``_joint_trig(q)`` when already computed.
 
     Returns:
         M qdd and H, (N, nv) each, N·m and N in Pinocchio's velocity layout.
     """
     n, nv = v.shape
-    q_t, v_t, a_t = q.T, v.T, a.T
+    v_t, a_t = v.T, a.T
+    cos_q, sin_q = trig if trig is not None else _joint_trig(q)
     depths = len(tree.up)
     motions: list[np.ndarray] = []  # per depth (k, 6, 3, N): V, A_a, A_b
     forces: list[np.ndarray] = []  # per depth (k, 6, 2, N): I A_a, I A_b + V ×* I V
@@ -707,8 +996,7 @@ def _rnea_vectorised(
         depth_turns = []
         for axis, sel, v_cols, q_cols in tree.revolute[d]:
             i, c = _MIXED_COLUMNS[axis]
-            angles = q_t[q_cols]
-            cos, sin = np.cos(angles)[:, None, None, :], np.sin(angles)[:, None, None, :]
+            cos, sin = cos_q[q_cols][:, None, None, :], sin_q[q_cols][:, None, None, :]
             depth_turns.append((cos, sin))
             # into the joint's frame: rotate (linear and angular) by the joint angle
             x_i, x_c = motion[sel, i::3], motion[sel, c::3]  # (r, 2, 3, N) each
@@ -855,6 +1143,8 @@ def compute_dynamics_terms(
     n = q_arr.shape[0]
     codes = _kinematic_tree(model) if method == "fast" and n > LOOP_MAX_SAMPLES else None
     tree = _rnea_tree(model) if codes is not None and n_threads is None else None
+    jac: np.ndarray | None = None  # dense, or the vectorised kinematics' blocks
+    blocks: FootJacobianBlocks | None = None
     try:  # the Pinocchio calls
         if method == "reference":
             inertial, nonlinear, gravity, rnea = _inverse_dynamics_reference(
@@ -877,10 +1167,11 @@ def compute_dynamics_terms(
             f"Pinocchio failed computing the dynamics terms of {model.name!r} "
             f"({method} method): {exc}"
         ) from exc
+    trig = _joint_trig(q_arr) if codes is not None else None
     if codes is not None:
-        jac, feet, com, gravity = _kinematics_vectorised(robot, q_arr, codes)
+        blocks, feet, com, gravity = _kinematics_vectorised(robot, q_arr, codes, trig)
     if tree is not None:
-        inertial, nonlinear = _rnea_vectorised(model, tree, q_arr, v_arr, a_arr)
+        inertial, nonlinear = _rnea_vectorised(model, tree, q_arr, v_arr, a_arr, trig)
         rnea = inertial + nonlinear + gravity
     elif method == "fast" and n > LOOP_MAX_SAMPLES:
         inertial = rnea - no_acc
@@ -894,6 +1185,7 @@ def compute_dynamics_terms(
         foot_positions_world=feet,
         com_world=com,
         method=method,
+        foot_jacobian_blocks=blocks,
     )
 
 
@@ -903,6 +1195,7 @@ __all__ = [
     "METHODS",
     "QUATERNION_NORM_TOL",
     "DynamicsTerms",
+    "FootJacobianBlocks",
     "check_states",
     "compute_dynamics_terms",
 ]

@@ -423,15 +423,73 @@ class _LegPhases:
         return int(self.lifts.shape[0])
 
 
+def _distinct_sorted(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(values, return_inverse=True)``, without sorting when already sorted."""
+    if values.size == 0:
+        return values.copy(), np.zeros(0, dtype=np.intp)
+    step = values[1:] != values[:-1]
+    if np.all(values[1:] >= values[:-1]):  # a leg's phase starts only grow with time
+        first = np.concatenate([[True], step])
+        return values[first], np.cumsum(first) - 1
+    distinct, inverse = np.unique(values, return_inverse=True)
+    return distinct, inverse.ravel()
+
+
+def _all_leg_phases(schedule: _Schedule) -> list[_LegPhases]:
+    """:func:`_leg_phases` of every leg, the legs' samples together.
+
+    Each leg's phase starts grow with time, so a phase begins where its leg's start changes;
+    otherwise (not expected) each leg is sorted on its own.
+    """
+    start, down = schedule.start.T, schedule.contact.T  # (n_legs, N)
+    n_legs = start.shape[0]
+    parts = []
+    for mask in (down, ~down):
+        leg, sample = np.nonzero(mask)  # by leg, then by time
+        values = start[leg, sample]
+        same_leg = leg[1:] == leg[:-1]
+        if not np.all(~same_leg | (values[1:] >= values[:-1])):
+            return [_leg_phases(schedule, i) for i in range(n_legs)]
+        first = np.ones(values.size, dtype=bool)
+        first[1:] = ~same_leg | (values[1:] != values[:-1])
+        distinct_leg = leg[first]
+        counts = np.bincount(leg, minlength=n_legs)
+        distinct_counts = np.bincount(distinct_leg, minlength=n_legs)
+        offsets = np.concatenate([[0], np.cumsum(distinct_counts)[:-1]])
+        local = np.cumsum(first) - 1 - offsets[leg]
+        cuts, distinct_cuts = np.cumsum(counts)[:-1], np.cumsum(distinct_counts)[:-1]
+        parts.append(
+            (
+                np.split(sample, cuts),
+                np.split(local, cuts),
+                np.split(values[first], distinct_cuts),
+            )
+        )
+    (sups, sup_phases, sampled), (swgs, swing_ofs, lifts) = parts
+    return [
+        _LegPhases(
+            sups[i],
+            swgs[i],
+            sup_phases[i],
+            lifts[i],
+            swing_ofs[i],
+            np.concatenate(
+                [sampled[i], lifts[i] - schedule.support_time, lifts[i] + schedule.swing_time]
+            ),
+        )
+        for i in range(n_legs)
+    ]
+
+
 def _leg_phases(schedule: _Schedule, i: int) -> _LegPhases:
     start, down = schedule.start[:, i], schedule.contact[:, i]
     sup, swg = np.flatnonzero(down), np.flatnonzero(~down)
-    sampled, sup_phase = np.unique(start[sup], return_inverse=True)
-    lifts, swing_of = np.unique(start[swg], return_inverse=True)
+    sampled, sup_phase = _distinct_sorted(start[sup])
+    lifts, swing_of = _distinct_sorted(start[swg])
     touchdowns = np.concatenate(
         [sampled, lifts - schedule.support_time, lifts + schedule.swing_time]
     )
-    return _LegPhases(sup, swg, sup_phase.ravel(), lifts, swing_of.ravel(), touchdowns)
+    return _LegPhases(sup, swg, sup_phase, lifts, swing_of, touchdowns)
 
 
 class _LegCalls:
@@ -521,7 +579,7 @@ def _plan_legs_fast(
     t_mid = swing_params.middle_fraction * swing_time
     # the paper mode's fit instants after each touchdown, s
     fit_tau = np.linspace(0.0, support_time, int(plan.support_fit_points) if paper else 0)
-    phases = [_leg_phases(schedule, i) for i in range(n_legs)]
+    phases = _all_leg_phases(schedule)
 
     # the body at every extra instant: touchdowns, lift-offs and touchdowns of swings, fit points
     extra = []
@@ -559,18 +617,8 @@ def _plan_legs_fast(
         v_touch = -body_slice(per_leg * i + 2, "velocity_world") @ rotation
         p0 = kin.body_to_leg(hold_before - at_lift)
         p1 = kin.body_to_leg(hold_after - at_touch)
-        up, outward = leg_axes(kin)
-        p_mid = swing_middle_points(
-            p0,
-            p1,
-            step_height_m=swing_params.step_height_m,
-            lateral_offset_m=swing_params.lateral_offset_m,
-            up_leg=up,
-            outward_leg=outward,
-        )
         t_sup = t[ph.sup]
         lifts, touches = ph.lifts, ph.lifts + swing_time
-        swing_points = np.concatenate([p0, p_mid, p1])
         swing_times = np.concatenate([lifts, lifts + t_mid, touches])
         if paper:
             # the paper mode's fit points of every support phase, then the swings' points
@@ -582,9 +630,25 @@ def _plan_legs_fast(
             support_points = np.concatenate([support_points, p0, p1])
             support_times = np.concatenate([t_sup, lifts, touches])
         prep.append(
-            (rotation, foothold, n_sampled, v_lift, v_touch, p0, p1, t_sup, lifts, touches,
-             swing_points, swing_times, support_points, support_times)
+            [rotation, foothold, n_sampled, v_lift, v_touch, p0, p1, t_sup, lifts, touches,
+             None, swing_times, support_points, support_times]
         )
+    # the middle points of every swing of every leg, in one call
+    axes = [leg_axes(kin) for kin in kins]
+    counts = [ph.n_swings for ph in phases]
+    p_mids = np.split(
+        swing_middle_points(
+            np.concatenate([x[5] for x in prep]),
+            np.concatenate([x[6] for x in prep]),
+            step_height_m=swing_params.step_height_m,
+            lateral_offset_m=swing_params.lateral_offset_m,
+            up_leg=np.repeat([up for up, _ in axes], counts, axis=0),
+            outward_leg=np.repeat([outward for _, outward in axes], counts, axis=0),
+        ),
+        np.cumsum(counts)[:-1],
+    )
+    for x, p_mid in zip(prep, p_mids, strict=True):
+        x[10] = np.concatenate([x[5], p_mid, x[6]])  # the swings' IK targets
     if plan.branch == swing_params.branch:
         joints_all = calls.ik(
             [np.concatenate([x[12], x[10]]) for x in prep],

@@ -148,7 +148,7 @@ def torques_from_terms(
         )
     forces = _check_forces(robot, foot_forces, terms.n_samples, single=False)
     # J^T f summed over the feet, (N, nv)
-    contact = np.einsum("nlkv,nlk->nv", terms.foot_jacobians, forces)
+    contact = terms.jacobian_transpose_times(forces)
     joints = robot.idx_v_joints
     inertial = terms.inertial[:, joints]
     nonlinear = terms.nonlinear_h[:, joints]

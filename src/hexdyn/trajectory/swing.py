@@ -213,15 +213,16 @@ def swing_middle_points(
     up_leg: np.ndarray,
     outward_leg: np.ndarray,
 ) -> np.ndarray:
-    """The middle points of many swings of one leg at once; see :func:`swing_middle_point`.
+    """The middle points of many swings at once; see :func:`swing_middle_point`.
 
     Args:
         p_lift_leg: ``(n, 3)`` foot positions at lift-off, leg frame, m.
         p_touch_leg: ``(n, 3)`` foot positions at touchdown, leg frame, m.
         step_height_m: rise above the midpoints, m.
         lateral_offset_m: outward shift, m.
-        up_leg: ``(3,)`` the body's up direction in the leg frame.
-        outward_leg: ``(3,)`` the outward direction in the leg frame.
+        up_leg: ``(3,)`` the body's up direction in the leg frame, or ``(n, 3)`` one per
+            swing (swings of several legs, each in its own leg's frame).
+        outward_leg: ``(3,)`` or ``(n, 3)`` the outward direction in the leg frame.
 
     Returns:
         ``(n, 3)`` the middle points, m.
@@ -233,13 +234,22 @@ def swing_middle_points(
     p0 = np.asarray(p_lift_leg, dtype=float)
     p1 = np.asarray(p_touch_leg, dtype=float)
     up = np.asarray(up_leg, dtype=float)
-    up = up / np.linalg.norm(up)
     out = np.asarray(outward_leg, dtype=float)
-    out = out - np.dot(out, up) * up
     stroke = p1 - p0
-    stroke_h = stroke - (stroke @ up)[:, None] * up
+    if up.ndim == 2 or out.ndim == 2:  # per swing (swings of several legs)
+        up = np.broadcast_to(up, stroke.shape)
+        up = up / np.sqrt(np.sum(up * up, axis=-1))[:, None]
+        out = np.broadcast_to(out, stroke.shape)
+        out = out - np.sum(out * up, axis=-1)[:, None] * up
+        stroke_h = stroke - np.sum(stroke * up, axis=-1)[:, None] * up
+        along_out = np.sum(stroke_h * out, axis=-1)
+    else:
+        up = up / np.linalg.norm(up)
+        out = out - np.dot(out, up) * up
+        stroke_h = stroke - (stroke @ up)[:, None] * up
+        along_out = stroke_h @ out
     norm_s2 = np.sum(stroke_h * stroke_h, axis=-1)
-    across = np.where(np.sqrt(norm_s2) > 1e-12, (stroke_h @ out) / np.maximum(norm_s2, 1e-300), 0.0)
+    across = np.where(np.sqrt(norm_s2) > 1e-12, along_out / np.maximum(norm_s2, 1e-300), 0.0)
     out_n = out - across[:, None] * stroke_h
     norm_o = np.sqrt(np.sum(out_n * out_n, axis=-1))
     flat = norm_o < 1e-9
