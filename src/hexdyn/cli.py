@@ -38,6 +38,21 @@ def _add_robot_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_walk_options(parser: argparse.ArgumentParser) -> None:
+    """The gait, force-model and sampling options shared by analyze and replay."""
+    parser.add_argument(
+        "--gait", default=None, help="gait name (default: tripod for 6 legs, trot for 4)"
+    )
+    parser.add_argument(
+        "--force-model",
+        default="qp",
+        choices=("paper", "qp", "whole-body"),
+        help="foot-force distribution (default: qp)",
+    )
+    parser.add_argument("--mu", type=float, default=0.5, help="friction coefficient (0.5)")
+    parser.add_argument("--rate", type=float, default=100.0, help="sampling rate, Hz (100)")
+
+
 def _output_dir(path: str | Path) -> Path:
     """The output folder, created now so that a bad ``--out`` fails before any work."""
     from hexdyn.errors import OutputError
@@ -334,19 +349,9 @@ def build_parser() -> argparse.ArgumentParser:
         "analyze", help="joint torques and foot forces over a gait (CSV, JSON, NPZ, figures)"
     )
     _add_robot_options(analyze)
-    analyze.add_argument(
-        "--gait", default=None, help="gait name (default: tripod for 6 legs, trot for 4)"
-    )
-    analyze.add_argument(
-        "--force-model",
-        default="qp",
-        choices=("paper", "qp", "whole-body"),
-        help="foot-force distribution (default: qp)",
-    )
-    analyze.add_argument("--mu", type=float, default=0.5, help="friction coefficient (0.5)")
+    _add_walk_options(analyze)
     analyze.add_argument("--facets", type=int, default=4, help="friction-cone facets (4)")
     analyze.add_argument("--solver", default=None, help="QP solver (default: measured best)")
-    analyze.add_argument("--rate", type=float, default=100.0, help="sampling rate, Hz (100)")
     analyze.add_argument("--cycles", type=int, default=1, help="gait cycles (1)")
     analyze.add_argument(
         "--support-mode", default=None, choices=("exact", "paper"),
@@ -376,15 +381,7 @@ def build_parser() -> argparse.ArgumentParser:
         "replay", help="Meshcat replay of the analyzed cycle: live on 127.0.0.1 or one HTML file"
     )
     _add_robot_options(replay)
-    replay.add_argument(
-        "--gait", default=None, help="gait name (default: tripod for 6 legs, trot for 4)"
-    )
-    replay.add_argument(
-        "--force-model", default="qp", choices=("paper", "qp", "whole-body"),
-        help="foot-force distribution (default: qp)",
-    )
-    replay.add_argument("--mu", type=float, default=0.5, help="friction coefficient (0.5)")
-    replay.add_argument("--rate", type=float, default=100.0, help="sampling rate, Hz (100)")
+    _add_walk_options(replay)
     replay.add_argument(
         "--html", type=Path, default=None, help="write a self-contained HTML file instead"
     )
