@@ -374,17 +374,8 @@ def plan_swing(
         ParameterError, InputError: bad numbers or shapes.
     """
     params = SwingParams() if params is None else params
-    duration, tau = _check_duration_and_times(duration_s, tau_s)
-    p0 = point3("p_lift_leg", p_lift_leg)
-    p1 = point3("p_touch_leg", p_touch_leg)
-    up, outward = leg_axes(kin)
-    p_mid = swing_middle_point(
-        p0,
-        p1,
-        step_height_m=params.step_height_m,
-        lateral_offset_m=params.lateral_offset_m,
-        up_leg=up,
-        outward_leg=outward,
+    duration, tau, p0, p_mid, p1, _ = _swing_points(
+        kin, p_lift_leg, p_touch_leg, duration_s, tau_s, params
     )
     q0, q_mid, q1 = kin.ik(np.stack([p0, p_mid, p1]), params.branch)
     qd0 = _joint_velocity_from_foot(kin, q0, v_lift_leg, "v_lift_leg")
@@ -404,6 +395,30 @@ def plan_swing(
         q_middle=q_mid,
         qd_middle=qd_mid,
     )
+
+
+def _swing_points(
+    kin: LegKinematics,
+    p_lift_leg: Sequence[float] | np.ndarray,
+    p_touch_leg: Sequence[float] | np.ndarray,
+    duration_s: float,
+    tau_s: Sequence[float] | np.ndarray,
+    params: SwingParams,
+) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Checked duration and times, lift-off, middle and touchdown points, the up axis."""
+    duration, tau = _check_duration_and_times(duration_s, tau_s)
+    p0 = point3("p_lift_leg", p_lift_leg)
+    p1 = point3("p_touch_leg", p_touch_leg)
+    up, outward = leg_axes(kin)
+    p_mid = swing_middle_point(
+        p0,
+        p1,
+        step_height_m=params.step_height_m,
+        lateral_offset_m=params.lateral_offset_m,
+        up_leg=up,
+        outward_leg=outward,
+    )
+    return duration, tau, p0, p_mid, p1, up
 
 
 def plan_swing_cartesian(
@@ -450,17 +465,8 @@ def plan_swing_cartesian(
         ParameterError, InputError: bad numbers or shapes.
     """
     params = SwingParams() if params is None else params
-    duration, tau = _check_duration_and_times(duration_s, tau_s)
-    p0 = point3("p_lift_leg", p_lift_leg)
-    p1 = point3("p_touch_leg", p_touch_leg)
-    up, outward = leg_axes(kin)
-    p_mid = swing_middle_point(
-        p0,
-        p1,
-        step_height_m=params.step_height_m,
-        lateral_offset_m=params.lateral_offset_m,
-        up_leg=up,
-        outward_leg=outward,
+    duration, tau, p0, p_mid, p1, up = _swing_points(
+        kin, p_lift_leg, p_touch_leg, duration_s, tau_s, params
     )
     v0 = np.zeros(3) if v_lift_leg is None else point3("v_lift_leg", v_lift_leg)
     v1 = np.zeros(3) if v_touch_leg is None else point3("v_touch_leg", v_touch_leg)
