@@ -8,6 +8,8 @@ it replaces, kept as the reference (``method="reference"``, ``ForceOptions(fast=
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -18,6 +20,7 @@ from hexdyn.dynamics import LOOP_MAX_SAMPLES, compute_dynamics_terms
 from hexdyn.errors import InputError
 from hexdyn.model import load_robot
 from hexdyn.stability import stability_over_time
+from hexdyn.stance import default_plan
 from hexdyn.trajectory import SwingParams, paired_poly_states, poly_states
 from hexdyn.trajectory._legs import inverse_jacobians
 from hexdyn.trajectory.swing import swing_middle_point, swing_middle_points
@@ -54,7 +57,8 @@ def assert_motions_equal(fast, reference):
             getattr(fast, field), getattr(reference, field), rtol=0, atol=ATOL, err_msg=field
         )
     np.testing.assert_array_equal(fast.contact, reference.contact)
-    for key in ("q_jump_rad", "v_jump_rad_s"):
+    assert fast.continuity.keys() == reference.continuity.keys()
+    for key in fast.continuity:
         np.testing.assert_allclose(
             fast.continuity[key], reference.continuity[key], rtol=0, atol=ATOL, err_msg=key
         )
@@ -103,6 +107,29 @@ def test_vectorised_planner_through_numeric_leg_kinematics(name, gait):
     plan = stance.default_plan(robot)
     fast = plan_motion(robot, gait, rate_hz=30.0, plan=plan)
     reference = plan_motion(robot, gait, rate_hz=30.0, plan=plan, method="reference")
+    assert_motions_equal(fast, reference)
+
+
+@pytest.fixture(scope="module")
+def solo():
+    model = pytest.importorskip("hexdyn.model")
+    return load_robot(model.example_robot_urdf("solo12"))
+
+
+@pytest.mark.parametrize("cycles", [1, 2])
+@pytest.mark.parametrize("support_mode", ["exact", "paper"])
+@pytest.mark.parametrize("profile", ["trapezoidal", "smooth", "constant"])
+def test_vectorised_planner_equals_the_per_phase_planner_for_the_swaying_trot(
+    solo, profile, support_mode, cycles
+):
+    plan = replace(
+        default_plan(solo), body_profile=profile, support_mode=support_mode, sway="diagonal"
+    )
+    fast = plan_motion(solo, "trot", rate_hz=43.0, cycles=cycles, plan=plan)
+    reference = plan_motion(
+        solo, "trot", rate_hz=43.0, cycles=cycles, plan=plan, method="reference"
+    )
+    assert np.abs(fast.q[:, 1]).max() > 0.03  # it sways
     assert_motions_equal(fast, reference)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -93,7 +94,8 @@ def test_the_leg_map_stance_sets_the_default_plan(solo_urdf, solo_map):
     np.testing.assert_allclose(
         feet[:, :2], [leg.nominal_foot_body[:2] for leg in robot.legs], atol=1e-12
     )
-    motion = hexdyn.plan_motion(robot, "trot", rate_hz=50.0, plan=plan)
+    # the straight walk: the trot's diagonal sway moves the body sideways, not the footholds
+    motion = hexdyn.plan_motion(robot, "trot", rate_hz=50.0, plan=replace(plan, sway="none"))
     # at t = 0 FL and HR lift off half a stroke behind their nominal feet, FR and HL touch
     # down half a stroke ahead
     q0 = motion.q[0]

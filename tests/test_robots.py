@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -263,22 +264,29 @@ def test_the_forces_balance_the_wrench(robots, results, key, gait):
     robot, result = robots(key), results(key, gait)
     error = wrench_error(robot, result)
     np.testing.assert_allclose(np.linalg.norm(error, axis=1), result.wrench_residual, atol=1e-6)
-    balanced = result.force_status == "optimal"
-    if key.startswith("hexapod"):
-        assert balanced.all()  # a tripod or more of feet: statically balanced throughout
-        np.testing.assert_allclose(error, 0.0, atol=1e-3)
-    else:
-        # a trot stands on two feet: no force on them has a moment about the line through
-        # them, so the part of the wrench about that line is left; the forces balance all the
-        # rest (the normal equations A^T (A f - w) = 0 of the least squares)
-        assert np.all(result.contact.sum(axis=1) == 2)
-        for k in range(len(result.t)):
-            legs = np.flatnonzero(result.contact[k])
-            a_map = contact_map(result.foot_positions[k, legs], result.q[k, :3])
-            scale = np.linalg.norm(a_map) * robot.total_mass_kg * 9.81
-            assert np.linalg.norm(a_map.T @ error[k]) < 1e-5 * scale
+    # a tripod or more of feet, or a trot's two feet with the body swayed onto their diagonal:
+    # statically balanced throughout
+    assert np.all(result.force_status == "optimal")
+    np.testing.assert_allclose(error, 0.0, atol=1e-3)
     for i in range(robot.n_legs):
         assert np.all(result.foot_forces[~result.contact[:, i], i] == 0.0)
+
+
+def test_a_trot_without_sway_balances_all_but_the_moment_about_the_diagonal(robots):
+    # no force on two feet has a moment about the line through them, so without the sway the
+    # part of the wrench about that line is left; the forces balance all the rest (the normal
+    # equations A^T (A f - w) = 0 of the least squares)
+    robot = robots("solo12")
+    plan = replace(default_plan(robot), sway="none")
+    result = analyze(robot, "trot", force_model="qp", plan=plan)
+    assert np.all(result.force_status == "unbalanced")
+    error = wrench_error(robot, result)
+    assert np.all(result.contact.sum(axis=1) == 2)
+    for k in range(len(result.t)):
+        legs = np.flatnonzero(result.contact[k])
+        a_map = contact_map(result.foot_positions[k, legs], result.q[k, :3])
+        scale = np.linalg.norm(a_map) * robot.total_mass_kg * 9.81
+        assert np.linalg.norm(a_map.T @ error[k]) < 1e-5 * scale
 
 
 @pytest.mark.parametrize(("key", "gait"), CASES)

@@ -8,7 +8,10 @@ the joint velocities of the support at both ends, so positions and velocities ar
 
 The body translates along world x at a constant height without turning (the paper's
 assumptions), so the free-flyer's orientation is the identity and its base-frame velocity is the
-body's world velocity.
+body's world velocity. A gait on two diagonal feet (the trot) adds a lateral sway
+(``GaitPlan.sway``): during each support phase the body centre stays on the line through the two
+footholds, placed as without sway, so neither gravity nor the body's inertial force has a
+moment about that line and the two feet can balance the body.
 """
 
 from __future__ import annotations
@@ -18,8 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hexdyn.errors import InputError, ParameterError
-from hexdyn.gait import GaitPattern, default_gait_name, gait_by_name
+from hexdyn.errors import GaitError, InputError, ParameterError
+from hexdyn.gait import PHASE_TOLERANCE, GaitPattern, default_gait_name, gait_by_name
 from hexdyn.kinematics import LegKinematics, LegSet, leg_kinematics, leg_set, per_robot
 from hexdyn.model.robot import Robot
 from hexdyn.stance import default_plan, nominal_feet_body
@@ -43,10 +46,13 @@ from hexdyn.trajectory._legs import (
     inverse_jacobians,
     leg_axes,
 )
+from hexdyn.trajectory.body import DiagonalSway
 from hexdyn.trajectory.swing import middle_joint_velocities, swing_middle_points
 
 #: Planning methods of :func:`plan_motion`.
 PLAN_METHODS = ("fast", "reference")
+#: Lateral body sways of :class:`GaitPlan`.
+SWAY_MODES = ("auto", "none", "diagonal")
 
 
 @dataclass(frozen=True)
@@ -68,6 +74,13 @@ class GaitPlan:
         support_fit_degree: degree of the paper mode's polynomial (6, as in Table 4).
         support_fit_points: IK points of the paper mode's fit (31).
         branch: IK branch, ``"knee_up"`` (the paper's) or ``"knee_down"``.
+        sway: lateral body sway. ``"diagonal"``: during each support phase the body centre
+            follows the line through the two support footholds (``y`` of the line at the
+            body's ``x``), which needs exactly two feet in support at every instant, on
+            opposite sides of the body path, with the path between them (a trot's diagonal
+            pairs); ``"none"``: the body stays at ``y = 0``; ``"auto"`` (default): the diagonal
+            sway where the gait allows it (the trot), none otherwise (the hexapod gaits, the
+            pace, the crawl). The footholds are placed from the un-swayed path either way.
     """
 
     cycle_time_s: float = 6.0
@@ -82,8 +95,11 @@ class GaitPlan:
     support_fit_degree: int = 6
     support_fit_points: int = 31
     branch: str = "knee_up"
+    sway: str = "auto"
 
     def __post_init__(self) -> None:
+        if self.sway not in SWAY_MODES:
+            raise InputError(f"unknown sway {self.sway!r}; valid: {', '.join(SWAY_MODES)}")
         for name in ("cycle_time_s", "stroke_m", "body_height_m"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
@@ -110,7 +126,11 @@ class Motion:
         continuity: per leg, the largest jump of q (rad) and of v (rad/s) between the last
             sample before and the first after each lift-off or touchdown, measured on the
             planned pieces at the switching instant: ``{"q_jump_rad": (n_legs,),
-            "v_jump_rad_s": (n_legs,)}``.
+            "v_jump_rad_s": (n_legs,)}``; and the body's largest jump in position and velocity
+            where a sway switches lines: ``"body_position_jump_m"`` and
+            ``"body_velocity_jump_mps"``, each (3,) per world axis (zero without sway; with
+            the constant profile the diagonal sway's lateral velocity jumps there).
+        sway: the lateral sway followed (None: none).
         support_fit_residual_rad: (n_legs,) largest residual of the paper mode's fit (0 in
             exact mode).
     """
@@ -126,6 +146,7 @@ class Motion:
     plan: GaitPlan
     continuity: dict[str, np.ndarray]
     support_fit_residual_rad: np.ndarray
+    sway: DiagonalSway | None = None
 
 
 #: The most samples one motion may have: about 3 KB each over the whole analysis (15 GB here).
@@ -235,7 +256,13 @@ def plan_motion(
         kind=plan.body_profile,
         peak_speed_mps=plan.peak_speed_mps if plan.body_profile != "constant" else None,
     )
-    body_motion = BodyMotion(profile, plan.body_height_m)
+    path = BodyMotion(profile, plan.body_height_m)
+    stroke = np.array([plan.stroke_m / 2.0, 0.0, 0.0])
+    nominal_body = nominal_feet_body(robot, plan)
+    # half a stroke ahead of the nominal foot, leg frame
+    touch_legs = [kin.body_to_leg(nominal_body[i] + stroke) for i, kin in enumerate(kins)]
+    sway = _support_sway(pattern, plan, path, kins, touch_legs)
+    body_motion = path if sway is None else BodyMotion(profile, plan.body_height_m, sway=sway)
     body = body_motion.at(t)
 
     n, model = len(t), robot.model
@@ -247,10 +274,6 @@ def plan_motion(
     v[:, :3] = body.velocity_world
     a[:, :3] = body.acceleration_world
     phase = pattern.leg_phase(t, period)
-    stroke = np.array([plan.stroke_m / 2.0, 0.0, 0.0])
-    nominal_body = nominal_feet_body(robot, plan)
-    # half a stroke ahead of the nominal foot, leg frame
-    touch_legs = [kin.body_to_leg(nominal_body[i] + stroke) for i, kin in enumerate(kins)]
     schedule = _Schedule(
         t=t,
         contact=phase.in_support,
@@ -283,8 +306,120 @@ def plan_motion(
         body=body,
         gait=pattern,
         plan=plan,
-        continuity={"q_jump_rad": q_jump, "v_jump_rad_s": v_jump},
+        continuity={
+            "q_jump_rad": q_jump,
+            "v_jump_rad_s": v_jump,
+            **_body_jumps(body_motion, cycles * period),
+        },
         support_fit_residual_rad=residual,
+        sway=sway,
+    )
+
+
+def _body_jumps(body_motion: BodyMotion, duration_s: float) -> dict[str, np.ndarray]:
+    """The body's largest position and velocity jumps, (3,) each, where its sway switches."""
+    jumps = {"body_position_jump_m": np.zeros(3), "body_velocity_jump_mps": np.zeros(3)}
+    sway = body_motion.sway
+    if not isinstance(sway, DiagonalSway):
+        return jumps
+    at, before = sway.switches(0.0, duration_s)
+    if at.size:
+        after_state = body_motion.at(at)
+        before_state = body_motion.at(at, line_time_s=before)
+        for key, name in (("body_position_jump_m", "position_world"),
+                          ("body_velocity_jump_mps", "velocity_world")):
+            diff = getattr(after_state, name) - getattr(before_state, name)
+            jumps[key] = np.max(np.abs(diff), axis=0)
+    return jumps
+
+
+def _leg_label(kin: LegKinematics) -> str:
+    return f"{kin.leg.number} ({kin.leg.name})"
+
+
+def _support_sway(
+    pattern: GaitPattern,
+    plan: GaitPlan,
+    path: BodyMotion,
+    kins: Sequence[LegKinematics],
+    touch_legs: Sequence[np.ndarray],
+) -> DiagonalSway | None:
+    """The diagonal sway of ``plan.sway`` for this gait, or None.
+
+    Per support phase of the cycle (a constant set of support legs), the line through the two
+    footholds, placed as the planners place them (from the un-swayed path). ``"auto"`` gives
+    None where a phase does not stand on two feet on opposite sides of the path with the path
+    between them for the whole phase, each foot in support throughout; ``"diagonal"`` raises.
+
+    Raises:
+        GaitError: ``sway="diagonal"`` and some phase is not such a pair (names the times and
+            the legs).
+    """
+    if plan.sway == "none":
+        return None
+    period = plan.cycle_time_s
+    support_time = pattern.support_duration_s(period)
+    phases = [(p.start_s, p.end_s, p.support_legs) for p in pattern.support_phases(period)]
+    if len(phases) > 1 and phases[0][2] == phases[-1][2]:  # one phase across the cycle's start
+        last = phases.pop()
+        phases[0] = (last[0] - period, phases[0][1], last[2])
+    tol = PHASE_TOLERANCE * period
+    y_path = path.y_m
+    problems: list[str] = []
+    starts, xs, ys, slopes = [], [], [], []
+    for start, end, legs in phases:
+        when = f"[{start:.4g}, {end:.4g}) s"
+        if len(legs) != 2:
+            names = ", ".join(_leg_label(kins[i]) for i in legs) or "none"
+            problems.append(f"{when}: {len(legs)} feet in support (legs {names})")
+            continue
+        a, b = legs
+        pair = f"legs {_leg_label(kins[a])} and {_leg_label(kins[b])}"
+        middle = 0.5 * (start + end)
+        since = pattern.leg_phase(np.array([middle]), period).time_in_phase_s[0]
+        touchdowns = [middle - float(since[a]), middle - float(since[b])]
+        if any(td > start + tol or td + support_time < end - tol for td in touchdowns):
+            problems.append(f"{when}: {pair} do not both support through the whole phase")
+            continue
+        held = path.at(np.array(touchdowns)).position_world
+        foot_a = held[0] + kins[a].leg_to_body(touch_legs[a])
+        foot_b = held[1] + kins[b].leg_to_body(touch_legs[b])
+        dx = float(foot_b[0] - foot_a[0])
+        if (foot_a[1] - y_path) * (foot_b[1] - y_path) >= 0.0 or abs(dx) < 1e-9:
+            problems.append(
+                f"{when}: {pair} stand on the same side of the body path or side by side "
+                "(not a diagonal pair)"
+            )
+            continue
+        x_body = path.at(np.array([start, end])).position_world[:, 0]
+        fraction = (x_body - float(foot_a[0])) / dx
+        if np.any(fraction < -1e-9) or np.any(fraction > 1.0 + 1e-9):
+            problems.append(
+                f"{when}: the body path leaves the stretch between the feet of {pair} "
+                f"(at {fraction.min():.3g} to {fraction.max():.3g} of the way from one to the "
+                "other)"
+            )
+            continue
+        starts.append(start)
+        xs.append(float(foot_a[0]))
+        ys.append(float(foot_a[1]))
+        slopes.append(float(foot_b[1] - foot_a[1]) / dx)
+    if problems:
+        if plan.sway == "diagonal":
+            raise GaitError(
+                f"sway='diagonal' needs two feet in support at every instant, on opposite sides "
+                f"of the body path and with the path between them; gait {pattern.name!r} "
+                f"(cycle {period:g} s): " + "; ".join(problems) + "; use sway='none' or 'auto'"
+            )
+        return None
+    ends = path.at(np.array([0.0, period])).position_world[:, 0]
+    return DiagonalSway(
+        cycle_time_s=period,
+        start_s=tuple(starts),
+        x_m=tuple(xs),
+        y_m=tuple(ys),
+        slope=tuple(slopes),
+        advance_m=float(ends[1] - ends[0]),
     )
 
 
@@ -338,7 +473,8 @@ def _plan_legs_reference(
         def foothold_world(
             touchdown_s: float, kin: LegKinematics = kin, touch_leg: np.ndarray = touch_leg
         ) -> np.ndarray:
-            body_at = body_motion.at(np.array([touchdown_s])).position_world[0]
+            # placed from the un-swayed path
+            body_at = body_motion.path().at(np.array([touchdown_s])).position_world[0]
             return body_at + kin.leg_to_body(touch_leg)
 
         def support_piece(
@@ -348,7 +484,7 @@ def _plan_legs_reference(
                 kin,
                 np.asarray(times, dtype=float),
                 foothold_world(touchdown_s),
-                body_motion,
+                body_motion.holding_line(touchdown_s),  # the body of this support phase
                 mode=plan.support_mode,
                 touchdown_s=touchdown_s,
                 duration_s=support_time,
@@ -372,7 +508,10 @@ def _plan_legs_reference(
                 # start of the next one, in the plan's support mode (their jumps are measured)
                 before = support_piece([lift], lift - support_time)
                 after = support_piece([touch], touch)
-                body_ends = body_motion.at(np.array([lift, touch]))
+                # the body of the support that ends at lift-off, and of the one that starts
+                body_ends = body_motion.at(
+                    np.array([lift, touch]), line_time_s=np.array([lift - support_time, touch])
+                )
                 v_ends_leg = -body_ends.velocity_world @ kin.hip_rotation_body
                 tau = np.concatenate([t[rows] - lift, [0.0, swing_time]])
                 swing = plan_swing(
@@ -581,19 +720,25 @@ def _plan_legs_fast(
     fit_tau = np.linspace(0.0, support_time, int(plan.support_fit_points) if paper else 0)
     phases = _all_leg_phases(schedule)
 
-    # the body at every extra instant: touchdowns, lift-offs and touchdowns of swings, fit points
-    extra = []
+    # the body at every extra instant: touchdowns, lift-offs and touchdowns of swings, fit
+    # points; each on the line of the support phase it belongs to (a sway's)
+    extra, lines = [], []
     for ph in phases:
         extra += [ph.touchdowns, ph.lifts, ph.lifts + swing_time]
+        lines += [ph.touchdowns, ph.lifts - support_time, ph.lifts + swing_time]
         if paper:
             extra.append((ph.touchdowns[:, None] + fit_tau).ravel())
+            lines.append(np.repeat(ph.touchdowns, len(fit_tau)))
     sizes = [len(x) for x in extra]
-    body_extra = body_motion.at(np.concatenate(extra))
+    extra_times = np.concatenate(extra)
+    body_extra = body_motion.at(extra_times, line_time_s=np.concatenate(lines))
+    # the footholds are placed from the un-swayed path
+    path_extra = body_extra if body_motion.sway is None else body_motion.path().at(extra_times)
     offsets = np.cumsum([0, *sizes])
     per_leg = 4 if paper else 3
 
-    def body_slice(k: int, field: str) -> np.ndarray:
-        return getattr(body_extra, field)[offsets[k] : offsets[k + 1]]
+    def body_slice(k: int, field: str, of: BodyTrajectory = body_extra) -> np.ndarray:
+        return getattr(of, field)[offsets[k] : offsets[k + 1]]
 
     feet = np.zeros((n, n_legs, 3))
     q_jump = np.zeros(n_legs)
@@ -607,7 +752,9 @@ def _plan_legs_fast(
     prep = []
     for i, (kin, ph) in enumerate(zip(kins, phases, strict=True)):
         rotation = np.asarray(kin.hip_rotation_body, dtype=float)
-        foothold = body_slice(per_leg * i, "position_world") + kin.leg_to_body(touch_legs[i])
+        foothold = body_slice(per_leg * i, "position_world", path_extra) + kin.leg_to_body(
+            touch_legs[i]
+        )
         n_sampled = len(ph.touchdowns) - 2 * ph.n_swings
         hold_before = foothold[n_sampled : n_sampled + ph.n_swings]
         hold_after = foothold[n_sampled + ph.n_swings :]

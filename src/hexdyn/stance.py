@@ -134,7 +134,10 @@ def plan_problems(
     Checks, per leg, seven points along the support stroke (the nominal foot +- half the
     stroke along x, on the ground) and the swing's middle point (the nominal foot raised by the
     step height and pushed out by the lateral offset) by inverse kinematics within the joint
-    limits, and optionally the foot Jacobian's conditioning there.
+    limits, and optionally the foot Jacobian's conditioning there. The points are those of the
+    straight walk: a trot's diagonal sway (``GaitPlan.sway``) moves the body sideways by up to
+    half the stroke times the diagonal's slope, which :func:`~hexdyn.motion.plan_motion`'s
+    inverse kinematics checks (every built-in quadruped's default plan reaches it).
 
     Args:
         robot: the robot.

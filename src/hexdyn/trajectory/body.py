@@ -7,6 +7,11 @@ Every profile is periodic in *phases*: phase ``k`` covers
 each, so ``x(t) = start_x_m + k stroke_m + s(tau)`` with ``tau`` the time into the phase. Any
 number of cycles, and times before ``start_time_s``, follow from that.
 
+A :class:`BodyMotion` may add a lateral *sway* to the forward profile: :class:`DiagonalSway`
+keeps the body centre on the line through the two support footholds of a trot-like gait
+(``y = y_0 + k (x - x_0)`` for the line of the current support phase), so ``y' = k x'`` and
+``y'' = k x''``; :class:`SupportLine` is one such line for all times.
+
 Profiles:
     * :class:`TrapezoidalProfile` (the paper, Fig. 4): rest to rest within each phase,
       ``0 -> v_peak -> 0`` with linear ramps of ``t_a = T_p - stroke / v_peak``. For the paper
@@ -31,7 +36,7 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -176,32 +181,188 @@ class BodyProfile(ABC):
         return BodyTrajectory(t, position, velocity, acceleration)
 
 
+#: Times closer than this to a phase switch of a :class:`DiagonalSway` belong to the phase
+#: that starts there, s (the planner rounds its phase starts to 1e-9 s).
+SWAY_TIME_TOLERANCE_S = 1e-9
+
+
+class LateralSway(ABC):
+    """A lateral body offset that follows a line in the ground plane: ``y = y_0 + k (x - x_0)``.
+
+    Subclasses give, for each time, the line the body centre follows (:meth:`lines`); the
+    offset and its derivatives follow from the body's forward motion.
+    """
+
+    @abstractmethod
+    def lines(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The line followed at each time: ``(x_0 m, y_0 m, slope k)``, each ``(N,)``."""
+
+    def lateral(
+        self,
+        t_s: np.ndarray,
+        x_m: np.ndarray,
+        xd_mps: np.ndarray,
+        xdd_mps2: np.ndarray,
+        *,
+        line_time_s: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Lateral position (m), velocity (m/s) and acceleration (m/s^2), each ``(N,)``.
+
+        Args:
+            t_s: ``(N,)`` sample times, s.
+            x_m: ``(N,)`` the body's x, m; ``xd_mps``, ``xdd_mps2`` its derivatives.
+            xd_mps: ``(N,)`` x velocity, m/s.
+            xdd_mps2: ``(N,)`` x acceleration, m/s^2.
+            line_time_s: ``(N,)`` times whose line to follow instead of ``t_s``'s (a support
+                phase's touchdown picks its line up to and including its lift-off).
+        """
+        x0, y0, slope = self.lines(t_s if line_time_s is None else line_time_s)
+        return y0 + slope * (x_m - x0), slope * xd_mps, slope * xdd_mps2
+
+
+@dataclass(frozen=True)
+class SupportLine(LateralSway):
+    """One line ``y = y_m + slope (x - x_m)`` followed at every time (world frame).
+
+    Args:
+        x_m: x of a point on the line, m.
+        y_m: y of that point, m.
+        slope: dy/dx of the line.
+    """
+
+    x_m: float
+    y_m: float
+    slope: float
+
+    def lines(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The same line at every time: three ``(N,)`` arrays."""
+        n = np.shape(t_s)[0]
+        return np.full(n, self.x_m), np.full(n, self.y_m), np.full(n, self.slope)
+
+
+@dataclass(frozen=True)
+class DiagonalSway(LateralSway):
+    """Per support phase, the line through the two support footholds; repeats every cycle.
+
+    Phase ``j`` covers ``[start_s[j], start_s[j + 1])`` (the last one up to
+    ``start_s[0] + cycle_time_s``) and follows ``y = y_m[j] + slope[j] (x - x_m[j])``; in the
+    next cycle the footholds, so the lines, are ``advance_m`` further along x. A time at a
+    switch belongs to the phase that starts there.
+
+    Args:
+        cycle_time_s: the gait cycle T, s, > 0.
+        start_s: ``(m,)`` increasing phase starts within ``[start_s[0], start_s[0] + T)``, s.
+        x_m: ``(m,)`` x of a point on each phase's line (the first foothold), m.
+        y_m: ``(m,)`` y of that point, m.
+        slope: ``(m,)`` dy/dx of each line.
+        advance_m: the body's travel per cycle, m.
+
+    Raises:
+        ParameterError: a value is not finite, or the cycle time is not > 0.
+        TrajectoryError: the arrays differ in length, or the starts are not increasing within
+            one cycle.
+    """
+
+    cycle_time_s: float
+    start_s: tuple[float, ...]
+    x_m: tuple[float, ...]
+    y_m: tuple[float, ...]
+    slope: tuple[float, ...]
+    advance_m: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "cycle_time_s", positive_float("cycle_time_s", self.cycle_time_s, " s")
+        )
+        object.__setattr__(self, "advance_m", finite_float("advance_m", self.advance_m, " m"))
+        for name in ("start_s", "x_m", "y_m", "slope"):
+            values = tuple(finite_float(name, v, "") for v in getattr(self, name))
+            object.__setattr__(self, name, values)
+        sizes = {len(self.start_s), len(self.x_m), len(self.y_m), len(self.slope)}
+        if len(sizes) != 1 or not self.start_s:
+            raise TrajectoryError(
+                "DiagonalSway needs one start, point and slope per phase, got "
+                f"{len(self.start_s)}, {len(self.x_m)}, {len(self.y_m)}, {len(self.slope)}"
+            )
+        starts = np.asarray(self.start_s)
+        if np.any(np.diff(starts) <= 0.0) or starts[-1] - starts[0] >= self.cycle_time_s:
+            raise TrajectoryError(
+                f"DiagonalSway phase starts {self.start_s} s must increase within one cycle of "
+                f"{self.cycle_time_s:g} s"
+            )
+
+    def phase_index(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(cycle index, phase index)`` of each time, both ``(N,)`` int."""
+        t = np.asarray(t_s, dtype=float)
+        period, first = self.cycle_time_s, self.start_s[0]
+        shifted = t - first + SWAY_TIME_TOLERANCE_S
+        cycle = np.floor(shifted / period)
+        into = shifted - cycle * period
+        relative = np.asarray(self.start_s) - first
+        phase = np.clip(np.searchsorted(relative, into, side="right") - 1, 0, len(relative) - 1)
+        return cycle.astype(np.int64), phase
+
+    def lines(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The line of each time's support phase: three ``(N,)`` arrays."""
+        cycle, phase = self.phase_index(t_s)
+        x0 = np.asarray(self.x_m)[phase] + cycle * self.advance_m
+        return x0, np.asarray(self.y_m)[phase], np.asarray(self.slope)[phase]
+
+    def line_at(self, t_s: float) -> SupportLine:
+        """The line of the support phase that ``t_s`` is in (a switch: the one it starts)."""
+        x0, y0, slope = self.lines(np.array([float(t_s)]))
+        return SupportLine(float(x0[0]), float(y0[0]), float(slope[0]))
+
+    def switches(self, t_from_s: float, t_to_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """Phase switches in ``[t_from_s, t_to_s)`` and the start of the phase before each, s."""
+        period, first = self.cycle_time_s, self.start_s[0]
+        starts = np.asarray(self.start_s)
+        before = np.roll(starts, 1)
+        before[0] -= period
+        k0 = math.floor((t_from_s - first) / period) - 1
+        k1 = math.ceil((t_to_s - first) / period) + 1
+        cycles = np.arange(k0, k1 + 1)[:, None] * period
+        at, prev = (starts + cycles).ravel(), (before + cycles).ravel()
+        keep = (at >= t_from_s - SWAY_TIME_TOLERANCE_S) & (at < t_to_s - SWAY_TIME_TOLERANCE_S)
+        return at[keep], prev[keep]
+
+
 @dataclass(frozen=True)
 class BodyMotion:
     """The trunk's motion: a forward profile at a constant height and lateral position.
 
     The trunk stays parallel to the ground and heads along world +x (the paper's assumptions),
-    so the body frame is the world frame translated by :meth:`at`'s positions.
+    so the body frame is the world frame translated by :meth:`at`'s positions. A ``sway`` adds
+    a lateral offset that follows a line through the ground plane (the y of the line at the
+    body's x), with its velocity and acceleration.
 
     Args:
         profile: the forward-motion profile.
         height_m: height of the body-frame origin above the ground, m, > 0 (the paper: 0.13 m).
         y_m: lateral position of the body, m.
+        sway: a :class:`LateralSway` added to ``y_m`` (None: none).
 
     Raises:
-        InputError: if ``profile`` is not a :class:`BodyProfile`.
+        InputError: if ``profile`` is not a :class:`BodyProfile` or ``sway`` not a
+            :class:`LateralSway`.
         ParameterError: if ``height_m`` is not finite and > 0 or ``y_m`` is not finite.
     """
 
     profile: BodyProfile
     height_m: float
     y_m: float = 0.0
+    sway: LateralSway | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.profile, BodyProfile):
             raise InputError(
                 f"profile must be a BodyProfile (e.g. TrapezoidalProfile), got "
                 f"{type(self.profile).__name__}"
+            )
+        if self.sway is not None and not isinstance(self.sway, LateralSway):
+            raise InputError(
+                f"sway must be a LateralSway (e.g. DiagonalSway) or None, got "
+                f"{type(self.sway).__name__}"
             )
         object.__setattr__(
             self,
@@ -210,9 +371,45 @@ class BodyMotion:
         )
         object.__setattr__(self, "y_m", finite_float("y_m", self.y_m, " m"))
 
-    def at(self, t_s: Times) -> BodyTrajectory:
-        """The body's position, velocity and acceleration in the world at ``t_s`` (N,) s."""
-        return self.profile.world_trajectory(t_s, self.height_m, y_m=self.y_m)
+    def at(self, t_s: Times, *, line_time_s: Times | None = None) -> BodyTrajectory:
+        """The body's position, velocity and acceleration in the world at ``t_s`` (N,) s.
+
+        Args:
+            t_s: ``(N,)`` sample times, s.
+            line_time_s: ``(N,)`` with a :class:`DiagonalSway`, the times whose support phase's
+                line each sample follows (e.g. the touchdown of the support that ends at a
+                lift-off, for the body just before that lift-off); default ``t_s``.
+        """
+        trajectory = self.profile.world_trajectory(t_s, self.height_m, y_m=self.y_m)
+        if self.sway is None:
+            return trajectory
+        line_t = None if line_time_s is None else as_times(line_time_s)
+        y, yd, ydd = self.sway.lateral(
+            trajectory.t_s,
+            trajectory.position_world[:, 0],
+            trajectory.velocity_world[:, 0],
+            trajectory.acceleration_world[:, 0],
+            line_time_s=line_t,
+        )
+        trajectory.position_world[:, 1] += y
+        trajectory.velocity_world[:, 1] = yd
+        trajectory.acceleration_world[:, 1] = ydd
+        return trajectory
+
+    def path(self) -> BodyMotion:
+        """The same motion without the sway (the path the footholds are placed from)."""
+        return self if self.sway is None else replace(self, sway=None)
+
+    def holding_line(self, t_s: float) -> BodyMotion:
+        """The motion that follows the line of the support phase at ``t_s`` at every time.
+
+        With a :class:`DiagonalSway` the line of the phase ``t_s`` is in (at a switch, the
+        phase it starts), extended to all times: a support phase's own motion up to and
+        including its lift-off. Otherwise this motion.
+        """
+        if isinstance(self.sway, DiagonalSway):
+            return replace(self, sway=self.sway.line_at(t_s))
+        return self
 
 
 def _ramp_time(stroke: float, period: float, peak: float, kind: str) -> float:
@@ -502,12 +699,16 @@ def _check_support_strokes(
 __all__ = [
     "PAPER_RAMP_FRACTION",
     "PROFILE_KINDS",
+    "SWAY_TIME_TOLERANCE_S",
     "BodyMotion",
     "BodyProfile",
     "BodyTrajectory",
     "ConstantVelocityProfile",
+    "DiagonalSway",
+    "LateralSway",
     "ProfileSamples",
     "SmoothProfile",
+    "SupportLine",
     "TrapezoidalProfile",
     "body_profile_for_gait",
 ]
