@@ -157,3 +157,27 @@ def test_default_gait_follows_the_number_of_legs(robot):
 def test_rates_too_low_or_too_high_are_refused(robot, rate_hz, match):
     with pytest.raises(ParameterError, match=match):
         plan_motion(robot, "tripod", rate_hz=rate_hz)
+
+
+@pytest.mark.parametrize(
+    ("space", "apex_m", "apex_time_s"),
+    [
+        # the joint-space quintic through the middle point overshoots it a little, late
+        ("joint", 0.0271, 1.77),
+        # a foot quintic through the middle point with a horizontal middle velocity peaks there
+        ("cartesian", 0.025, 1.5),
+    ],
+)
+def test_swing_space_shapes_the_foot_path(robot, space, apex_m, apex_time_s):
+    motion = plan_motion(robot, "tripod", rate_hz=1000.0, plan=GaitPlan(swing_space=space))
+    feet = pinocchio_feet(robot, motion.q[:3000:10])  # leg 2 swings during [0, 3) s
+    z = feet[:, 1, 2]
+    assert z.max() == pytest.approx(apex_m, abs=2e-4)
+    assert motion.t[:3000:10][np.argmax(z)] == pytest.approx(apex_time_s, abs=0.02)
+    assert motion.continuity["q_jump_rad"].max() < 1e-12
+    assert motion.continuity["v_jump_rad_s"].max() < 1e-12
+
+
+def test_unknown_swing_space():
+    with pytest.raises(InputError, match=r"unknown swing space 'polar'; valid: joint, cartesian"):
+        GaitPlan(swing_space="polar")

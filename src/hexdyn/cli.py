@@ -51,6 +51,10 @@ def _add_walk_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--mu", type=float, default=0.5, help="friction coefficient (0.5)")
     parser.add_argument("--rate", type=float, default=100.0, help="sampling rate, Hz (100)")
+    parser.add_argument(
+        "--swing", dest="swing_space", default=None, choices=("joint", "cartesian"),
+        help="swing quintic in joint space (the paper's, default) or of the foot's position",
+    )
 
 
 def _output_dir(path: str | Path) -> Path:
@@ -82,7 +86,7 @@ def _plan(args: argparse.Namespace, robot: Robot) -> GaitPlan:
     plan = default_plan(robot)
     changes = {
         name: getattr(args, name)
-        for name in ("support_mode", "body_profile")
+        for name in ("support_mode", "body_profile", "swing_space")
         if getattr(args, name, None) is not None
     }
     if changes.get("body_profile") == "constant":

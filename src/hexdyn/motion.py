@@ -37,6 +37,7 @@ from hexdyn.trajectory import (
     paired_poly_states,
     plan_support,
     plan_swing,
+    plan_swing_cartesian,
     quintic_through,
     sample_times,
 )
@@ -51,6 +52,8 @@ from hexdyn.trajectory.swing import middle_joint_velocities, swing_middle_points
 
 #: Planning methods of :func:`plan_motion`.
 PLAN_METHODS = ("fast", "reference")
+#: Where the swing's quintic is planned: the joints' angles or the foot's position.
+SWING_SPACES = ("joint", "cartesian")
 #: Lateral body sways of :class:`GaitPlan`.
 SWAY_MODES = ("auto", "none", "diagonal")
 
@@ -70,6 +73,9 @@ class GaitPlan:
             feet of the robot's neutral pose, lowered to the ground; see :mod:`hexdyn.stance`).
         foot_x_m: forward offset of the middle of the stroke from the hip, leg frame, m (0).
         swing: the swing's shape (step height, outward offset, middle velocity).
+        swing_space: ``"joint"`` (the paper's quintic in joint space) or ``"cartesian"`` (the
+            foot follows a quintic in Cartesian space through the same three points; planned
+            one swing at a time by the reference planner).
         support_mode: ``"exact"`` (IK at every sample) or ``"paper"`` (least-squares fit).
         support_fit_degree: degree of the paper mode's polynomial (6, as in Table 4).
         support_fit_points: IK points of the paper mode's fit (31).
@@ -96,8 +102,13 @@ class GaitPlan:
     support_fit_points: int = 31
     branch: str = "knee_up"
     sway: str = "auto"
+    swing_space: str = "joint"
 
     def __post_init__(self) -> None:
+        if self.swing_space not in SWING_SPACES:
+            raise InputError(
+                f"unknown swing space {self.swing_space!r}; valid: {', '.join(SWING_SPACES)}"
+            )
         if self.sway not in SWAY_MODES:
             raise InputError(f"unknown sway {self.sway!r}; valid: {', '.join(SWAY_MODES)}")
         for name in ("cycle_time_s", "stroke_m", "body_height_m"):
@@ -282,7 +293,7 @@ def plan_motion(
         support_time=pattern.support_duration_s(period),
         swing_time=pattern.swing_duration_s(period),
     )
-    if method == "reference":
+    if method == "reference" or plan.swing_space == "cartesian":
         legs, feet, q_jump, v_jump, residual = _plan_legs_reference(
             kins, touch_legs, schedule, body_motion, body, plan
         )
@@ -514,7 +525,10 @@ def _plan_legs_reference(
                 )
                 v_ends_leg = -body_ends.velocity_world @ kin.hip_rotation_body
                 tau = np.concatenate([t[rows] - lift, [0.0, swing_time]])
-                swing = plan_swing(
+                swing_planner = (
+                    plan_swing_cartesian if plan.swing_space == "cartesian" else plan_swing
+                )
+                swing = swing_planner(
                     kin,
                     before.foot_target_leg[0],
                     after.foot_target_leg[0],
