@@ -24,7 +24,8 @@ from hexdyn.errors import (
     ViewerError,
 )
 from hexdyn.model import Leg, Robot, load_robot
-from hexdyn.motion import GaitPlan, plan_motion
+from hexdyn.motion import plan_motion
+from hexdyn.plan import GaitPlan
 from hexdyn.result import GaitAnalysis
 from hexdyn.torques import TorqueTerms, joint_torques
 

@@ -34,7 +34,8 @@ from hexdyn.errors import InputError, ParameterError
 from hexdyn.gait import GaitPattern
 from hexdyn.kinematics import per_robot
 from hexdyn.model.robot import Robot
-from hexdyn.motion import GaitPlan, Motion, plan_motion, resolve_gait
+from hexdyn.motion import Motion, plan_motion, resolve_gait
+from hexdyn.plan import GaitPlan
 from hexdyn.result import GaitAnalysis
 from hexdyn.stability import stability_over_time
 from hexdyn.torques import torques_from_terms

@@ -20,7 +20,7 @@ from hexdyn.errors import HexdynError
 
 if TYPE_CHECKING:  # pragma: no cover
     from hexdyn.model.robot import Robot
-    from hexdyn.motion import GaitPlan
+    from hexdyn.plan import GaitPlan
 
 EXIT_USAGE = 2
 
@@ -255,7 +255,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 def _is_the_papers(robot: Robot, plan: GaitPlan) -> bool:
     """Whether a robot and plan are the paper's hexapod and walk (its tables apply)."""
     from hexdyn.kinematics import DHLeg, leg_kinematics
-    from hexdyn.motion import GaitPlan
+    from hexdyn.plan import GaitPlan
 
     kins = leg_kinematics(robot)
     paper_legs = all(

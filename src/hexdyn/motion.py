@@ -17,7 +17,7 @@ moment about that line and the two feet can balance the body.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -25,13 +25,13 @@ from hexdyn.errors import GaitError, InputError, ParameterError
 from hexdyn.gait import PHASE_TOLERANCE, GaitPattern, default_gait_name, gait_by_name
 from hexdyn.kinematics import LegKinematics, LegSet, leg_kinematics, leg_set, per_robot
 from hexdyn.model.robot import Robot
+from hexdyn.plan import GaitPlan
 from hexdyn.stance import default_plan, nominal_feet_body
 from hexdyn.trajectory import (
     SUPPORT_MODES,
     BodyMotion,
     BodyTrajectory,
     SupportTrajectory,
-    SwingParams,
     body_profile_for_gait,
     fit_polynomial,
     paired_poly_states,
@@ -52,71 +52,6 @@ from hexdyn.trajectory.swing import middle_joint_velocities, swing_middle_points
 
 #: Planning methods of :func:`plan_motion`.
 PLAN_METHODS = ("fast", "reference")
-#: Where the swing's quintic is planned: the joints' angles or the foot's position.
-SWING_SPACES = ("joint", "cartesian")
-#: Lateral body sways of :class:`GaitPlan`.
-SWAY_MODES = ("auto", "none", "diagonal")
-
-
-@dataclass(frozen=True)
-class GaitPlan:
-    """How the robot walks: the paper's straight walk by default (SI units).
-
-    Attributes:
-        cycle_time_s: gait cycle time T, s (the paper: 6 s).
-        stroke_m: distance a support foot travels backwards relative to the body, m (0.14 m).
-        body_height_m: height of the body frame above the ground, m (0.13 m).
-        body_profile: ``"trapezoidal"`` (the paper's), ``"smooth"`` or ``"constant"``.
-        peak_speed_mps: the trapezoid's peak speed, m/s (0.056 m/s; None: the profile's default
-            ramp).
-        foot_reach_m: lateral distance of the nominal foot from the hip, m (0.193 m; None: the
-            feet of the robot's neutral pose, lowered to the ground; see :mod:`hexdyn.stance`).
-        foot_x_m: forward offset of the middle of the stroke from the hip, leg frame, m (0).
-        swing: the swing's shape (step height, outward offset, middle velocity).
-        swing_space: ``"joint"`` (the paper's quintic in joint space) or ``"cartesian"`` (the
-            foot follows a quintic in Cartesian space through the same three points; planned
-            one swing at a time by the reference planner).
-        support_mode: ``"exact"`` (IK at every sample) or ``"paper"`` (least-squares fit).
-        support_fit_degree: degree of the paper mode's polynomial (6, as in Table 4).
-        support_fit_points: IK points of the paper mode's fit (31).
-        branch: IK branch, ``"knee_up"`` (the paper's) or ``"knee_down"``.
-        sway: lateral body sway. ``"diagonal"``: during each support phase the body centre
-            follows the line through the two support footholds (``y`` of the line at the
-            body's ``x``), which needs exactly two feet in support at every instant, on
-            opposite sides of the body path, with the path between them (a trot's diagonal
-            pairs); ``"none"``: the body stays at ``y = 0``; ``"auto"`` (default): the diagonal
-            sway where the gait allows it (the trot), none otherwise (the hexapod gaits, the
-            pace, the crawl). The footholds are placed from the un-swayed path either way.
-    """
-
-    cycle_time_s: float = 6.0
-    stroke_m: float = 0.14
-    body_height_m: float = 0.13
-    body_profile: str = "trapezoidal"
-    peak_speed_mps: float | None = 0.056
-    foot_reach_m: float | None = 0.193
-    foot_x_m: float = 0.0
-    swing: SwingParams = field(default_factory=SwingParams)
-    support_mode: str = "exact"
-    support_fit_degree: int = 6
-    support_fit_points: int = 31
-    branch: str = "knee_up"
-    sway: str = "auto"
-    swing_space: str = "joint"
-
-    def __post_init__(self) -> None:
-        if self.swing_space not in SWING_SPACES:
-            raise InputError(
-                f"unknown swing space {self.swing_space!r}; valid: {', '.join(SWING_SPACES)}"
-            )
-        if self.sway not in SWAY_MODES:
-            raise InputError(f"unknown sway {self.sway!r}; valid: {', '.join(SWAY_MODES)}")
-        for name in ("cycle_time_s", "stroke_m", "body_height_m"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ParameterError(
-                    name, value, f"{name} must be a finite number > 0, got {value}"
-                )
 
 
 @dataclass(frozen=True, eq=False)

@@ -24,10 +24,11 @@ import pinocchio as pin
 
 from hexdyn.errors import HexdynError, ModelError
 from hexdyn.model.robot import Robot
+from hexdyn.plan import GaitPlan
+from hexdyn.trajectory import SwingParams
 
 if TYPE_CHECKING:  # pragma: no cover
     from hexdyn.kinematics import LegKinematics
-    from hexdyn.motion import GaitPlan
 
 #: Body height of a default plan as a fraction of the height at which the legs are stretched.
 HEIGHT_FRACTION = 0.8
@@ -218,7 +219,6 @@ def _deepest_reach(robot: Robot, kins: tuple[LegKinematics, ...]) -> np.ndarray:
 
 def _is_paper_like(robot: Robot, kins: tuple[LegKinematics, ...]) -> bool:
     from hexdyn.kinematics import DHLeg
-    from hexdyn.motion import GaitPlan
 
     if robot.stance != type(robot.stance)() or not all(isinstance(k, DHLeg) for k in kins):
         return False
@@ -236,8 +236,7 @@ def _scaled_paper_plan(robot: Robot, kins: tuple[LegKinematics, ...]) -> GaitPla
     paper's stroke, step height and lateral offset in proportion, the paper's 6 s cycle and ramp.
     """
     from hexdyn.kinematics import DHLeg
-    from hexdyn.motion import GaitPlan
-    from hexdyn.trajectory import SwingParams
+
 
     if robot.stance != type(robot.stance)() or not all(
         isinstance(k, DHLeg) and k.closed_form for k in kins
@@ -298,8 +297,7 @@ def default_plan(robot: Robot) -> GaitPlan:
             no reachable plan was found (the message says what to set in the leg map).
     """
     from hexdyn.kinematics import leg_kinematics
-    from hexdyn.motion import GaitPlan
-    from hexdyn.trajectory import SwingParams
+
 
     kins = leg_kinematics(robot)
     if _is_paper_like(robot, kins):
