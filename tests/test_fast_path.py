@@ -16,6 +16,7 @@ import pytest
 
 from hexdyn import ForceOptions, GaitPlan, TrajectoryError, analyze, plan_motion
 from hexdyn.analysis import contact_groups, support_margins
+from hexdyn.contact import RANK_RTOL, contact_map, least_squares_forces
 from hexdyn.dynamics import LOOP_MAX_SAMPLES, compute_dynamics_terms
 from hexdyn.errors import InputError
 from hexdyn.model import load_robot
@@ -310,6 +311,38 @@ def test_contact_groups_cover_every_sample_once(rng):
     for legs, members in groups:
         pattern = np.isin(np.arange(6), legs)
         np.testing.assert_array_equal(contact[members], np.broadcast_to(pattern, (len(members), 6)))
+
+
+def _min_norm_per_sample(A, w):
+    """The paper's forces one sample at a time: eigenvalue test, then solve or pseudo-inverse."""
+    out = []
+    for A_i, w_i in zip(A, w, strict=True):
+        AAT = A_i @ A_i.T
+        eig = np.linalg.eigvalsh(AAT)
+        if eig[0] > RANK_RTOL * eig[-1]:
+            out.append(A_i.T @ np.linalg.solve(AAT, w_i))
+        else:
+            out.append(np.linalg.pinv(A_i) @ w_i)
+    return np.array(out).reshape(len(A), -1, 3)
+
+
+@pytest.mark.parametrize("k", [1, 2, 3, 4, 6])
+def test_batched_least_squares_equal_the_per_sample_eigenvalue_test(k, rng):
+    n = 40
+    feet = rng.normal(scale=0.2, size=(n, k, 3))
+    feet[: n // 4, :, 1:] = (0.0, -0.1)  # collinear feet along x: rank deficient
+    scale = np.logspace(-8, 0, n // 4)  # feet nearly on a line: around the rank threshold
+    feet[n // 4 : n // 2, :, 1:] *= scale[:, None, None]
+    reference = rng.normal(scale=0.05, size=(n, 3))
+    A = contact_map(feet, reference)
+    w = rng.normal(size=(n, 6))
+    np.testing.assert_allclose(
+        least_squares_forces(A, w), _min_norm_per_sample(A, w), rtol=0, atol=1e-9
+    )
+    regular = [np.linalg.eigvalsh(a @ a.T) for a in A]
+    if k >= 3:  # both branches are exercised
+        assert any(e[0] > RANK_RTOL * e[-1] for e in regular)
+        assert any(e[0] <= RANK_RTOL * e[-1] for e in regular)
 
 
 # --------------------------------------------------------------------------- the pipeline

@@ -531,13 +531,37 @@ def least_squares_forces(A: Any, w: Any) -> np.ndarray:
     return forces[0] if single else forces
 
 
+#: Safety factor of the determinant test of :func:`_clearly_regular` over :data:`RANK_RTOL`.
+_DET_TEST_MARGIN = 10.0
+
+
+def _clearly_regular(AAT: np.ndarray) -> np.ndarray:
+    """(N,) bool: samples whose ``A A^T`` certainly passes the :data:`RANK_RTOL` test.
+
+    For a symmetric positive semi-definite 6x6 matrix ``det = prod(eig) <= eig_min eig_max^5``
+    and ``eig_max <= trace``, so ``det > rtol trace^6`` implies ``eig_min > rtol eig_max``.
+    The margin keeps the rounding of the determinant and of the eigenvalues away from the
+    threshold; samples it leaves undecided get the eigenvalue test.
+    """
+    trace = np.trace(AAT, axis1=-2, axis2=-1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        bound = (_DET_TEST_MARGIN * RANK_RTOL) * trace**6
+        return np.asarray(np.linalg.det(AAT) > bound) & (trace > 0.0)
+
+
 def _min_norm_solve(A: np.ndarray, w: np.ndarray) -> np.ndarray:
     """``A^T (A A^T)^-1 w`` batched, with a pseudo-inverse for ill-conditioned samples."""
     AAT = A @ np.swapaxes(A, -1, -2)
-    eig = np.linalg.eigvalsh(AAT)
-    regular = eig[:, 0] > RANK_RTOL * eig[:, -1]
+    regular = _clearly_regular(AAT)
+    if not np.all(regular):
+        undecided = ~regular
+        eig = np.linalg.eigvalsh(AAT[undecided])
+        regular[undecided] = eig[:, 0] > RANK_RTOL * eig[:, -1]
     x = np.empty((A.shape[0], A.shape[-1]))
-    if np.any(regular):
+    if np.all(regular):
+        lam = np.linalg.solve(AAT, w[..., None])
+        x[...] = (np.swapaxes(A, -1, -2) @ lam)[..., 0]
+    elif np.any(regular):
         lam = np.linalg.solve(AAT[regular], w[regular][..., None])
         x[regular] = (np.swapaxes(A[regular], -1, -2) @ lam)[..., 0]
     if not np.all(regular):
@@ -1087,7 +1111,7 @@ def _qp_batch(
     G, h = _constraint_rows(normals, mu_eff, f_min, f_max, n_facets)  # (m, 3k) or (N, m, 3k)
     x0 = _regularized_solve(A, w, regularization)
     if fast:
-        violation = np.einsum("...ij,...j->...i", G, x0) - h
+        violation = (x0 @ G.T if G.ndim == 2 else np.einsum("nij,nj->ni", G, x0)) - h
         to_solve = np.any(violation > FAST_PATH_TOL_N, axis=-1)
     else:
         to_solve = np.ones(n, dtype=bool)
