@@ -37,7 +37,7 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import NamedTuple
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 
@@ -428,7 +428,36 @@ def _ramp_time(stroke: float, period: float, peak: float, kind: str) -> float:
 
 
 @dataclass(frozen=True, kw_only=True)
-class TrapezoidalProfile(BodyProfile):
+class _RestToRestProfile(BodyProfile):
+    """Rest-to-rest phases: ramp up to a cruise speed and back to rest within each phase.
+
+    The ramp time follows from the stroke, ``t_a = T_p - stroke / peak``; subclasses give the
+    ramps' shape (:meth:`_within_phase`).
+    """
+
+    stroke_m: float
+    phase_duration_s: float
+    peak_speed_mps: float
+    start_time_s: float = 0.0
+    start_x_m: float = 0.0
+
+    #: Name used in error messages.
+    _kind: ClassVar[str] = "rest-to-rest"
+
+    def __post_init__(self) -> None:
+        self._check_common()
+        peak = positive_float("peak_speed_mps", self.peak_speed_mps, " m/s")
+        object.__setattr__(self, "peak_speed_mps", peak)
+        _ramp_time(self.stroke_m, self.phase_duration_s, peak, self._kind)
+
+    @property
+    def ramp_time_s(self) -> float:
+        """Duration of each ramp, s: ``T_p - stroke / peak``."""
+        return _ramp_time(self.stroke_m, self.phase_duration_s, self.peak_speed_mps, "")
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrapezoidalProfile(_RestToRestProfile):
     """Rest-to-rest trapezoidal velocity per phase (the paper's Fig. 4).
 
     Velocity ``0 -> peak_speed_mps -> 0`` within each phase: a linear ramp up over ``t_a``, a
@@ -449,22 +478,6 @@ class TrapezoidalProfile(BodyProfile):
         TrajectoryError: if the stroke cannot be covered at that peak speed in one phase.
     """
 
-    stroke_m: float
-    phase_duration_s: float
-    peak_speed_mps: float
-    start_time_s: float = 0.0
-    start_x_m: float = 0.0
-
-    def __post_init__(self) -> None:
-        self._check_common()
-        peak = positive_float("peak_speed_mps", self.peak_speed_mps, " m/s")
-        object.__setattr__(self, "peak_speed_mps", peak)
-        _ramp_time(self.stroke_m, self.phase_duration_s, peak, "trapezoidal")
-
-    @property
-    def ramp_time_s(self) -> float:
-        """Duration of each ramp, s: ``T_p - stroke / peak``."""
-        return _ramp_time(self.stroke_m, self.phase_duration_s, self.peak_speed_mps, "")
 
     @property
     def ramp_acceleration_mps2(self) -> float:
@@ -488,7 +501,7 @@ class TrapezoidalProfile(BodyProfile):
 
 
 @dataclass(frozen=True, kw_only=True)
-class SmoothProfile(BodyProfile):
+class SmoothProfile(_RestToRestProfile):
     """Rest-to-rest phases with raised-cosine velocity ramps: continuous acceleration.
 
     Ramp up: ``v = peak (1 - cos(pi tau / t_a)) / 2``; ramp down mirrored; cruise at the peak in
@@ -508,22 +521,6 @@ class SmoothProfile(BodyProfile):
         TrajectoryError: if the stroke cannot be covered at that peak speed in one phase.
     """
 
-    stroke_m: float
-    phase_duration_s: float
-    peak_speed_mps: float
-    start_time_s: float = 0.0
-    start_x_m: float = 0.0
-
-    def __post_init__(self) -> None:
-        self._check_common()
-        peak = positive_float("peak_speed_mps", self.peak_speed_mps, " m/s")
-        object.__setattr__(self, "peak_speed_mps", peak)
-        _ramp_time(self.stroke_m, self.phase_duration_s, peak, "smooth")
-
-    @property
-    def ramp_time_s(self) -> float:
-        """Duration of each ramp, s: ``T_p - stroke / peak``."""
-        return _ramp_time(self.stroke_m, self.phase_duration_s, self.peak_speed_mps, "")
 
     @property
     def peak_acceleration_mps2(self) -> float:
