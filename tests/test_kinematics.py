@@ -10,20 +10,13 @@ from hypothesis import strategies as st
 
 from hexdyn import InputError, JointLimitError, UnreachableTarget
 from hexdyn.kinematics import pinocchio_foot_jacobian_body
+from references import central_difference_jacobian, full_configuration
 
 LEG_INDICES = range(6)
 
 
 def random_in_limits(kin, rng, n):
     return rng.uniform(kin.lower_rad, kin.upper_rad, size=(n, 3))
-
-
-def full_configuration(robot, leg, q_leg, base=None):
-    q = pin.neutral(robot.model)
-    if base is not None:
-        q[:7] = base
-    q[list(leg.idx_q)] = q_leg
-    return q
 
 
 @pytest.mark.parametrize("i", LEG_INDICES)
@@ -117,14 +110,7 @@ def test_analytic_jacobian_equals_pinocchio_and_finite_differences(robot, kinema
         analytic = kin.jacobian_body(q_leg)
         pinocchio = pinocchio_foot_jacobian_body(robot, full_configuration(robot, leg, q_leg), leg)
         np.testing.assert_allclose(analytic, pinocchio, atol=1e-10)
-        eps = 1e-6
-        fd = np.stack(
-            [
-                (kin.fk_body(q_leg + eps * e) - kin.fk_body(q_leg - eps * e)) / (2 * eps)
-                for e in np.eye(3)
-            ],
-            axis=-1,
-        )
+        fd = central_difference_jacobian(kin.fk_body, q_leg)
         np.testing.assert_allclose(analytic, fd, atol=1e-8)
 
 

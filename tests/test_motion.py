@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 from hexdyn import GaitPlan, InputError, ParameterError, UnreachableTarget, plan_motion
 from hexdyn.gait import GaitError
+from references import pinocchio_feet
 
 GAITS = ["tripod", "tetrapod", "ripple", "wave"]
 
@@ -15,16 +15,6 @@ GAITS = ["tripod", "tetrapod", "ripple", "wave"]
 @pytest.fixture(scope="module")
 def tripod(robot):
     return plan_motion(robot, "tripod", rate_hz=200.0)
-
-
-def pinocchio_feet(robot, q):
-    model, data = robot.model, robot.model.createData()
-    out = np.zeros((len(q), robot.n_legs, 3))
-    for k, qk in enumerate(q):
-        pin.framesForwardKinematics(model, data, qk)
-        for i, leg in enumerate(robot.legs):
-            out[k, i] = data.oMf[leg.foot_frame_id].translation
-    return out
 
 
 @pytest.mark.parametrize("gait", GAITS)

@@ -17,6 +17,7 @@ from hexdyn.kinematics import (
 )
 from hexdyn.model import design_paths, example_robot_urdf
 from hexdyn.numeric_ik import IKConvergenceError
+from references import central_difference_jacobian, full_configuration
 from robot_factory import FOUR_DOF, TELESCOPIC, TWO_DOF, quadruped, write
 
 
@@ -43,12 +44,6 @@ def solo_kins(solo):
 def near_seed(kin, rng, n, spread=0.4):
     q = kin.seed_rad + rng.uniform(-spread, spread, size=(n, kin.n_joints))
     return np.clip(q, kin.lower_rad, kin.upper_rad)
-
-
-def full_configuration(robot, leg, q_leg):
-    q = pin.neutral(robot.model)
-    q[list(leg.idx_q)] = q_leg
-    return q
 
 
 def robots_and_legs():
@@ -86,14 +81,7 @@ def test_jacobian_equals_pinocchio_and_finite_differences(kins_of, rng, which, i
         analytic = kin.jacobian_body(q_leg)
         reference = pinocchio_foot_jacobian_body(robot, full_configuration(robot, leg, q_leg), leg)
         np.testing.assert_allclose(analytic, reference, atol=1e-12)
-        eps = 1e-6
-        fd = np.stack(
-            [
-                (kin.fk_body(q_leg + eps * e) - kin.fk_body(q_leg - eps * e)) / (2 * eps)
-                for e in np.eye(3)
-            ],
-            axis=-1,
-        )
+        fd = central_difference_jacobian(kin.fk_body, q_leg)
         np.testing.assert_allclose(analytic, fd, atol=1e-8)
 
 

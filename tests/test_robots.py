@@ -24,6 +24,7 @@ from hexdyn.model import (
     validate_parameters,
 )
 from hexdyn.stance import default_plan, plan_problems
+from references import pinocchio_feet
 from robot_factory import SAGITTAL, TWO_DOF, inertial, quadruped, write
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
@@ -222,16 +223,6 @@ def test_the_papers_plan_on_another_leg_says_why_it_fails(robots):
 
 
 # ------------------------------------------------------------------ full analyses
-def pinocchio_feet(robot, q):
-    model, data = robot.model, robot.model.createData()
-    out = np.zeros((len(q), robot.n_legs, 3))
-    for k, qk in enumerate(q):
-        pin.framesForwardKinematics(model, data, qk)
-        for i, leg in enumerate(robot.legs):
-            out[k, i] = data.oMf[leg.foot_frame_id].translation
-    return out
-
-
 @pytest.mark.parametrize(("key", "gait"), CASES)
 def test_planned_angles_put_the_feet_where_the_plan_says(robots, key, gait):
     robot = robots(key)
