@@ -36,6 +36,7 @@ import numpy as np
 import pinocchio as pin
 
 from hexdyn.errors import InputError, JointLimitError, ModelError, UnreachableTarget
+from hexdyn.leg_frame import LegFrameMixin
 from hexdyn.model.robot import Leg, Robot
 from hexdyn.numeric_ik import IKSolution, LegChain, NumericLeg, numeric_leg
 
@@ -70,7 +71,7 @@ def _dh_static(a: float, alpha: float, d: float) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class DHLeg:
+class DHLeg(LegFrameMixin):
     """A 3R leg in Denavit-Hartenberg form, with its hip placement and joint limits.
 
     Attributes:
@@ -151,18 +152,6 @@ class DHLeg:
     def _fk_generic(self, q: np.ndarray) -> np.ndarray:
         """:meth:`fk` from the product of the DH transforms (any DH leg)."""
         return self.transforms(q)[..., 2, :3, 3]
-
-    def fk_body(self, q: np.ndarray) -> np.ndarray:
-        """Foot position in the body frame, m, (..., 3)."""
-        return self.hip_position_body + self.fk(q) @ self.hip_rotation_body.T
-
-    def leg_to_body(self, p_leg: np.ndarray) -> np.ndarray:
-        """Leg-frame points (..., 3) to the body frame."""
-        return self.hip_position_body + np.asarray(p_leg) @ self.hip_rotation_body.T
-
-    def body_to_leg(self, p_body: np.ndarray) -> np.ndarray:
-        """Body-frame points (..., 3) to the leg frame."""
-        return (np.asarray(p_body) - self.hip_position_body) @ self.hip_rotation_body
 
     # ----------------------------------------------------------------- Jacobians
     def _axes_origins(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

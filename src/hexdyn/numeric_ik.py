@@ -47,6 +47,7 @@ from hexdyn.errors import (
     ModelError,
     UnreachableTarget,
 )
+from hexdyn.leg_frame import LegFrameMixin
 from hexdyn.model.robot import Leg, Robot
 from hexdyn.model.urdf_tree import UNBOUNDED_LIMIT
 
@@ -234,7 +235,7 @@ class LegChain:
 
 
 @dataclass(frozen=True)
-class NumericLeg:
+class NumericLeg(LegFrameMixin):
     """A leg of any serial design, with numeric inverse kinematics (see the module docstring).
 
     Attributes:
@@ -324,18 +325,6 @@ class NumericLeg:
     def fk(self, q: np.ndarray) -> np.ndarray:
         """Foot position in the leg frame, m, (..., 3), from joint values q (..., n)."""
         return self.chain.frames(self._q(q))[2]
-
-    def fk_body(self, q: np.ndarray) -> np.ndarray:
-        """Foot position in the body frame, m, (..., 3)."""
-        return self.hip_position_body + self.fk(q) @ self.hip_rotation_body.T
-
-    def leg_to_body(self, p_leg: np.ndarray) -> np.ndarray:
-        """Leg-frame points (..., 3) to the body frame."""
-        return self.hip_position_body + np.asarray(p_leg) @ self.hip_rotation_body.T
-
-    def body_to_leg(self, p_body: np.ndarray) -> np.ndarray:
-        """Body-frame points (..., 3) to the leg frame."""
-        return (np.asarray(p_body) - self.hip_position_body) @ self.hip_rotation_body
 
     def joint_origins_body(self, q: np.ndarray) -> np.ndarray:
         """Joint origins in the body frame, m, (..., n, 3)."""
