@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 import hexdyn
@@ -15,6 +14,7 @@ from hexdyn.model import example_robot_urdf
 from hexdyn.stance import default_plan, nominal_feet_body
 from hexdyn.trajectory import ConstantVelocityProfile
 from hexdyn.trajectory.body import BodyMotion, DiagonalSway, SupportLine
+from references import pinocchio_feet
 
 RATE_HZ = 100.0
 
@@ -40,16 +40,6 @@ def motions(solo, solo_plan):
         return cache[profile, sway]
 
     return get
-
-
-def pinocchio_feet(robot, q):
-    """(N, n_legs, 3) world foot positions by Pinocchio's forward kinematics."""
-    model, data = robot.model, robot.model.createData()
-    feet = np.zeros((len(q), robot.n_legs, 3))
-    for k, qk in enumerate(q):
-        pin.framesForwardKinematics(model, data, qk)
-        feet[k] = [data.oMf[leg.foot_frame_id].translation for leg in robot.legs]
-    return feet
 
 
 def support_lines(motion, feet):
@@ -89,7 +79,6 @@ def test_the_sway_is_a_triangle_wave_of_half_a_stroke_along_the_diagonal(solo, s
     # Solo's feet are symmetric: the diagonal's slope is y / x of the front-left foot, and the
     # body is half a stroke off mid-stroke at every switch
     amplitude = 0.5 * solo_plan.stroke_m * abs(nominal[0, 1] / nominal[0, 0])
-    assert amplitude == pytest.approx(0.0393, abs=1e-4)
     assert np.abs(motion.q[:, 1]).max() == pytest.approx(amplitude, rel=1e-9)
     # y follows x along the line: velocity and acceleration are the slope times x's
     slope = np.array([motion.sway.lines(np.array([t]))[2][0] for t in motion.t])

@@ -151,11 +151,8 @@ def _progress(message: str) -> None:
     print(f"  {message}", file=sys.stderr, flush=True)
 
 
-def _summary_table(analysis: object) -> str:
-    from hexdyn.result import GaitAnalysis
-
-    if not isinstance(analysis, GaitAnalysis):  # pragma: no cover - internal use only
-        raise TypeError(type(analysis).__name__)
+def _summary_table(summary: dict) -> str:
+    """The per-joint torque and per-leg force table of a ``GaitAnalysis.summary()``."""
     lines = [
         f"{'joint':<26} {'peak |tau|':>10} {'support min':>12} {'support max':>12} "
         f"{'swing min':>10} {'swing max':>10} {'% limit':>8} {'peak W':>7}   (N m)"
@@ -166,7 +163,7 @@ def _summary_table(analysis: object) -> str:
             return f"{value:{width}.3f}"
         return f"{'-':>{width}}"
 
-    for row in analysis.torque_stats():
+    for row in summary["joints"]:
         lines.append(
             f"{row['joint']:<26} {row['peak_abs']:10.3f} {cell(row['support_min'], 12)} "
             f"{cell(row['support_max'], 12)} {cell(row['swing_min'], 10)} "
@@ -176,7 +173,7 @@ def _summary_table(analysis: object) -> str:
         )
     lines.append("")
     lines.append(f"{'leg':<26} {'peak |f| (N)':>12} {'peak f_z (N)':>12}")
-    for leg in analysis.summary()["legs"]:
+    for leg in summary["legs"]:
         lines.append(
             f"{str(leg['leg']) + ' ' + leg['name']:<26} {leg['peak_force_N']:12.2f} "
             f"{leg['peak_normal_force_N']:12.2f}"
@@ -218,8 +215,8 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         from hexdyn.report.figures import write_figures
 
         written += write_figures(result, out)
-    print(_summary_table(result))
     summary = result.summary()
+    print(_summary_table(summary))
     print(
         f"\nmin stability margin {summary['min_stability_margin_m']:.4f} m; force status "
         f"{summary['force_status_counts']}; max wrench residual "
