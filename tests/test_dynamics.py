@@ -108,10 +108,10 @@ def test_fast_equals_reference(fast_terms, reference_terms, field):
     )
 
 
-def test_fast_without_parallel_rnea_or_vectorised_kinematics(
+def test_fast_without_parallel_rnea_or_compiled_kinematics(
     robot, states, reference_terms, monkeypatch
 ):
-    """The fallbacks (no rneaInParallel, a tree the vectorised kinematics cannot take)."""
+    """The fallbacks (no rneaInParallel, a tree the compiled kernel cannot take)."""
     monkeypatch.delattr(pin, "rneaInParallel", raising=False)
     monkeypatch.setattr(dynamics, "_kinematic_tree", lambda model: None)
     terms = compute_dynamics_terms(robot, *states, method="fast")

@@ -19,19 +19,21 @@ Two methods give the same numbers (to about 1e-12 relative):
 * ``"reference"``: per sample, CRBA for M (symmetrised) times qdd, ``computeGeneralizedGravity``
   for G, ``nonLinearEffects - G`` for H, ``computeJointJacobians`` + ``getFrameJacobian`` for the
   feet, ``centerOfMass`` for the centre of mass.
-* ``"fast"``: for trees of a free-flyer root and axis-aligned revolute joints, one forward and
-  one backward pass of a recursive Newton-Euler algorithm in NumPy over all samples at once
-  (the joints of one depth together) give M qdd and H, and the forward kinematics, foot
-  Jacobians, centre of mass and G itself (from the subtrees' masses and centres of mass:
-  ``G_j = -z_j . ((c_j - o_j) m_j x g)`` for a revolute joint) are vectorised over samples the
-  same way (``n_threads=None``, as :func:`hexdyn.analyze` asks). Otherwise two
-  inverse-dynamics passes, RNEA(q, v, a) and RNEA(q, v, 0), are batched with
-  ``pinocchio.rneaInParallel`` where the installed Pinocchio has it (a loop otherwise):
-  ``M qdd = RNEA(q, v, a) - RNEA(q, v, 0)`` and ``H = RNEA(q, v, 0) - G``, with G (and the
-  kinematics) from a Pinocchio loop with ``computeGeneralizedGravity`` for other joint types.
-  Batches of at most :data:`LOOP_MAX_SAMPLES` states (a single torque query) skip the
-  vectorisation, whose fixed cost would dominate: one Pinocchio pass per state (RNEA,
-  nonlinear effects, generalized gravity, joint Jacobians).
+* ``"fast"``: for trees of free-flyer children of the universe and revolute joints about a
+  coordinate axis of their frame, without armature, a compiled kernel
+  (:mod:`hexdyn.dynamics_kernel`, numba, one thread) loops over the samples and the joints:
+  per sample the forward kinematics, one forward and one backward pass of a recursive
+  Newton-Euler algorithm with three force channels (driven by qdd alone: M qdd; by the
+  velocities alone: H; by gravity alone: G), the foot positions and Jacobians and the centre
+  of mass (``n_threads=None``, as :func:`hexdyn.analyze` asks). The model is described once
+  per model and robot in flat arrays. Otherwise two inverse-dynamics passes, RNEA(q, v, a)
+  and RNEA(q, v, 0), are batched with ``pinocchio.rneaInParallel`` where the installed
+  Pinocchio has it (a loop otherwise): ``M qdd = RNEA(q, v, a) - RNEA(q, v, 0)`` and ``H =
+  RNEA(q, v, 0) - G``, with G and the kinematics from the same kernel on such trees (with or
+  without armature) and from a Pinocchio loop (``computeGeneralizedGravity``) for other joint
+  types. Batches of at most :data:`LOOP_MAX_SAMPLES` states (a single torque query) skip the
+  batching, whose fixed cost would dominate: one Pinocchio pass per state (RNEA, nonlinear
+  effects, generalized gravity, joint Jacobians).
 """
 
 from __future__ import annotations
@@ -61,7 +63,7 @@ DEFAULT_THREADS = 2
 """Threads of the batched inverse dynamics of the fast method."""
 
 LOOP_MAX_SAMPLES = 16
-"""Largest batch the fast method computes state by state instead of vectorised."""
+"""Largest batch the fast method computes state by state instead of batched."""
 
 _PARALLEL_MIN_ROWS = 48  # smallest RNEA batch (2 rows a state) worth running on several threads
 
@@ -136,7 +138,7 @@ class FootJacobianBlocks:
     def transpose_times(self, foot_forces: np.ndarray, nv: int) -> np.ndarray:
         """``sum over legs of J_leg^T f_leg``, (N, nv), of foot forces (N, n_legs, 3)."""
         n = foot_forces.shape[0]
-        # samples last (the vectorised kinematics' own layout: no copy of the blocks)
+        # samples last (the compiled kernel's own layout: no copy of the blocks)
         force = np.transpose(foot_forces, (1, 2, 0))[:, None]  # (n_legs, 1, 3, N)
         parts = []
         for block in (self.joints, self.base):
@@ -200,7 +202,7 @@ class DynamicsTerms:
         foot_jacobians: foot Jacobians, linear part in world-aligned axes (foot velocity in
             m/s = ``J @ v``; m/rad in the rotation columns, dimensionless in the
             base-translation ones), (N, n_legs, 3, nv), legs in ``robot.legs`` order. When
-            only ``foot_jacobian_blocks`` is given (the fast method's vectorised kinematics),
+            only ``foot_jacobian_blocks`` is given (the fast method's compiled kinematics),
             assembled from them when first read, then kept.
         foot_positions_world: foot-frame origins, m, world frame, (N, n_legs, 3).
         com_world: centre of mass of the robot, m, world frame, (N, 3); as Pinocchio's
@@ -516,537 +518,256 @@ def _terms_loop(
     return rnea - nle, nle - gravity, gravity, rnea, jac, feet, com
 
 
-# --------------------------------------------------------------------------- kinematics
+# --------------------------------------------------------------------------- compiled kernel
 _AXES = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
 _FREE_FLYER = -1
 
 
-def _kinematic_tree(model: pin.Model) -> list[int] | None:
-    """Per joint 1..njoints-1, the code the vectorised kinematics uses; None if one has none.
+_KINEMATIC_TREES: dict[int, tuple[weakref.ref, Any]] = {}
 
-    Codes: the axis index 0, 1 or 2 of an axis-aligned revolute joint, ``_FREE_FLYER`` for a
-    free-flyer child of the universe.
+
+def _kinematic_tree(model: pin.Model) -> tuple[int, ...] | None:
+    """Per joint 1..njoints-1, its code in the compiled kernel; None if a joint has none.
+
+    Codes: the axis index 0, 1 or 2 of a revolute joint about a coordinate axis of its frame,
+    ``_FREE_FLYER`` for a free-flyer child of the universe. Kept per model.
     """
-    codes = []
-    for j in range(1, model.njoints):
-        kind = model.joints[j].shortname()
-        if kind in _AXES:
-            codes.append(_AXES[kind])
-        elif kind == "JointModelFreeFlyer" and model.parents[j] == 0:
-            codes.append(_FREE_FLYER)
-        else:
-            return None
-    return codes
 
+    def make() -> tuple[int, ...] | None:
+        codes = []
+        for j in range(1, model.njoints):
+            kind = model.joints[j].shortname()
+            if kind in _AXES:
+                codes.append(_AXES[kind])
+            elif kind == "JointModelFreeFlyer" and model.parents[j] == 0:
+                codes.append(_FREE_FLYER)
+            else:
+                return None
+        return tuple(codes)
 
-def _quaternion_to_rotation(quat_xyzw: np.ndarray) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) of quaternions (..., 4) [x, y, z, w], Eigen's formula."""
-    x, y, z, w = (quat_xyzw[..., i] for i in range(4))
-    tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
-    out = np.empty((*quat_xyzw.shape[:-1], 3, 3))
-    out[..., 0, 0] = 1.0 - (ty * y + tz * z)
-    out[..., 0, 1] = tx * y - tz * w
-    out[..., 0, 2] = tx * z + ty * w
-    out[..., 1, 0] = tx * y + tz * w
-    out[..., 1, 1] = 1.0 - (tx * x + tz * z)
-    out[..., 1, 2] = ty * z - tx * w
-    out[..., 2, 0] = tx * z - ty * w
-    out[..., 2, 1] = ty * z + tx * w
-    out[..., 2, 2] = 1.0 - (tx * x + ty * y)
-    return out
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross products ``a × b`` of vectors stored along axis -2, (..., 3, N)."""
-    a0, a1, a2 = a[..., 0, :], a[..., 1, :], a[..., 2, :]
-    b0, b1, b2 = b[..., 0, :], b[..., 1, :], b[..., 2, :]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-2)
-
-
-# Right-multiplying a rotation matrix by a rotation about coordinate axis x, y or z mixes two of
-# its columns (i, k): col_i <- cos col_i + sin col_k, col_k <- cos col_k - sin col_i.
-_MIXED_COLUMNS = ((1, 2), (2, 0), (0, 1))
-
-
-def _gather(arrays: np.ndarray, index: list[int]) -> np.ndarray:
-    """``arrays[index]`` along the first axis, without a copy when the index allows."""
-    if index == list(range(arrays.shape[0])):
-        return arrays
-    if len(set(index)) == 1:
-        return arrays[index[0]][None]
-    return arrays[index]
-
-
-def _joint_trig(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Cosines and sines of every configuration coordinate, samples last, (nq, N) each.
-
-    Computed once for the vectorised kinematics and RNEA (which read the joint angles' rows).
-    """
-    q_t = q.T
-    return np.cos(q_t), np.sin(q_t)
+    return _remembered(_KINEMATIC_TREES, model, make)
 
 
 @dataclass(frozen=True, eq=False)
-class _KinematicLayout:
-    """What :func:`_kinematics_vectorised` reads from a robot, gathered once per robot.
+class _KernelTree:
+    """A model's joints as flat arrays, the tree :mod:`hexdyn.dynamics_kernel` walks.
 
-    Per depth of the tree (root first): the placements, the parents' positions in the depth
-    above, the revolute joints grouped by axis, the free flyers, the Jacobian columns each
-    depth fills and the subtrees' masses; per leg, its foot frame and its chain's columns.
+    Joints 1 .. njoints-1 of Pinocchio become bodies 0 .. nb-1 (nb = njoints - 1, the world
+    left out), in Pinocchio's order: a parent before its children.
+
+    Attributes:
+        parent: each body's parent body, -1 for the world, (nb,) int64.
+        code: the joint's code from :func:`_kinematic_tree`, (nb,) int64.
+        idx_q: the joint's first configuration index, (nb,) int64.
+        idx_v: the joint's first velocity index, (nb,) int64.
+        placement_rotation: the joint frame's rotation in its parent's frame, (nb, 3, 3).
+        placement_translation: the joint frame's origin in its parent's frame, m, (nb, 3).
+        placement_identity: whether ``placement_rotation`` is exactly the identity, (nb,) bool.
+        mass: the body's mass, kg, (nb,).
+        lever: the body's centre of mass in its joint's frame, m, (nb, 3).
+        inertia_com: the body's rotational inertia about its centre of mass, joint-frame
+            axes, kg m^2, (nb, 3, 3).
     """
 
-    depths: list[dict[str, Any]]
-    feet: list[tuple[int, int]]  # (depth, slot) of each foot's joint
-    foot_offset: np.ndarray  # (n_legs, 3)
-    joint_columns: np.ndarray  # (n_legs, n_chain)
-    base_columns: np.ndarray  # (n_legs, n_base)
-    total_mass: float
+    parent: np.ndarray
+    code: np.ndarray
+    idx_q: np.ndarray
+    idx_v: np.ndarray
+    placement_rotation: np.ndarray
+    placement_translation: np.ndarray
+    placement_identity: np.ndarray
+    mass: np.ndarray
+    lever: np.ndarray
+    inertia_com: np.ndarray
 
 
-def _contiguous(rows: list[int]) -> slice | list[int]:
-    """A run of consecutive indices as a slice, else the list."""
-    if rows and rows == list(range(rows[0], rows[-1] + 1)):
-        return slice(rows[0], rows[-1] + 1)
-    return rows
+_KERNEL_TREES: dict[int, tuple[weakref.ref, Any]] = {}
 
 
-def _kinematic_layout(robot: Robot, codes: list[int]) -> _KinematicLayout:
-    """The :class:`_KinematicLayout` of a robot whose joints have the given codes."""
+def _kernel_tree(model: pin.Model, codes: tuple[int, ...]) -> _KernelTree:
+    """The :class:`_KernelTree` of a model whose joints have the given codes, kept per model."""
+
+    def make() -> _KernelTree:
+        joints = range(1, model.njoints)
+        placements = [model.jointPlacements[j] for j in joints]
+        inertias = [model.inertias[j] for j in joints]
+        rotations = np.array([placement.rotation for placement in placements], dtype=float)
+        return _KernelTree(
+            parent=np.array([model.parents[j] - 1 for j in joints], dtype=np.int64),
+            code=np.array(codes, dtype=np.int64),
+            idx_q=np.array([model.idx_qs[j] for j in joints], dtype=np.int64),
+            idx_v=np.array([model.idx_vs[j] for j in joints], dtype=np.int64),
+            placement_rotation=np.ascontiguousarray(rotations),
+            placement_translation=np.array(
+                [placement.translation for placement in placements], dtype=float
+            ),
+            placement_identity=np.array([np.array_equal(r, np.eye(3)) for r in rotations]),
+            mass=np.array([inertia.mass for inertia in inertias], dtype=float),
+            lever=np.array([inertia.lever for inertia in inertias], dtype=float),
+            inertia_com=np.array([inertia.inertia for inertia in inertias], dtype=float),
+        )
+
+    return _remembered(_KERNEL_TREES, model, make)
+
+
+def _rnea_tree(model: pin.Model) -> _KernelTree | None:
+    """The :class:`_KernelTree` of a model the compiled RNEA takes, else None.
+
+    Taken: the joints :func:`_kinematic_tree` accepts, and no rotor inertia (armature).
+    """
+    codes = _kinematic_tree(model)
+    if codes is None or np.any(np.asarray(model.armature)):
+        return None
+    return _kernel_tree(model, codes)
+
+
+@dataclass(frozen=True, eq=False)
+class _KernelFeet:
+    """A robot's foot frames and their chains, as :mod:`hexdyn.dynamics_kernel` reads them.
+
+    Bodies are numbered as in :class:`_KernelTree` (Pinocchio joint id - 1).
+
+    Attributes:
+        foot_body: the body each foot frame is attached to, -1 for the world, (n_legs,) int64.
+        foot_offset: the foot frame's origin in that body's joint frame, m, (n_legs, 3).
+        chain_body: each leg's revolute joints from the root to the foot (the block columns of
+            :class:`FootJacobianBlocks`), -1 padding, (n_legs, n_chain) int64.
+        flyer_body: the free flyer carrying each leg, -1 for none, (n_legs,) int64.
+        joint_columns: the v index of each chain column, -1 padding, (n_legs, n_chain).
+        base_columns: the v indices of each leg's free flyer, (n_legs, n_base), n_base = 6 or 0.
+    """
+
+    foot_body: np.ndarray
+    foot_offset: np.ndarray
+    chain_body: np.ndarray
+    flyer_body: np.ndarray
+    joint_columns: np.ndarray
+    base_columns: np.ndarray
+
+
+def _kernel_feet(robot: Robot, codes: tuple[int, ...]) -> _KernelFeet:
+    """The :class:`_KernelFeet` of a robot whose joints have the given codes."""
     model = robot.model
-    nj = model.njoints
-    parents = list(model.parents)
-    idx_q, idx_v = list(model.idx_qs), list(model.idx_vs)
-    code = [0, *codes]
-    depth = [0] * nj
-    for j in range(1, nj):
-        depth[j] = depth[parents[j]] + 1
-    levels = [[j for j in range(1, nj) if depth[j] == d] for d in range(1, max(depth) + 1)]
-    slot = [0] * nj  # position of each joint within its depth
-    for joints in levels:
-        for s_, j in enumerate(joints):
-            slot[j] = s_
+    code = [0, *codes]  # by joint id
     frames = [model.frames[leg.foot_frame_id] for leg in robot.legs]
     foot_joint = [int(frame.parentJoint) for frame in frames]
     chains = [list(model.supports[j])[1:] for j in foot_joint]
-    flyer_of = [next((j for j in chain if code[j] == _FREE_FLYER), None) for chain in chains]
-    joint_chains = [[j for j in chain if code[j] != _FREE_FLYER] for chain in chains]
+    flyers = [[j for j in chain if code[j] == _FREE_FLYER] for chain in chains]
+    revolute = [[j for j in chain if code[j] != _FREE_FLYER] for chain in chains]
     n_legs = len(frames)
-    n_chain = max(len(chain) for chain in joint_chains)
+    n_chain = max(len(chain) for chain in revolute)
+    chain_body = np.full((n_legs, n_chain), -1, dtype=np.int64)
     joint_columns = np.full((n_legs, n_chain), -1, dtype=np.intp)
-    for leg_index, chain in enumerate(joint_chains):
-        joint_columns[leg_index, : len(chain)] = [idx_v[j] for j in chain]
-    n_base = 6 if any(j is not None for j in flyer_of) else 0
+    for leg_index, chain in enumerate(revolute):
+        chain_body[leg_index, : len(chain)] = [j - 1 for j in chain]
+        joint_columns[leg_index, : len(chain)] = [model.idx_vs[j] for j in chain]
+    flyer_body = np.array([chain[0] - 1 if chain else -1 for chain in flyers], dtype=np.int64)
+    n_base = 6 if np.any(flyer_body >= 0) else 0
     base_columns = np.full((n_legs, n_base), -1, dtype=np.intp)
-    for leg_index, flyer in enumerate(flyer_of):
-        if flyer is not None:
-            base_columns[leg_index] = np.arange(idx_v[flyer], idx_v[flyer] + 6)
-
-    masses = [np.array([model.inertias[j].mass for j in joints]) for joints in levels]
-    sub_mass = [m.copy() for m in masses]
-    for d in range(len(levels) - 1, 0, -1):
-        np.add.at(sub_mass[d - 1], [slot[parents[j]] for j in levels[d]], sub_mass[d])
-
-    depths: list[dict[str, Any]] = []
-    for d, joints in enumerate(levels):
-        k = len(joints)
-        placement_rot = np.array([model.jointPlacements[j].rotation for j in joints])
-        up = None if d == 0 else [slot[parents[j]] for j in joints]
-        axis_groups = []
-        for axis, (i, c) in enumerate(_MIXED_COLUMNS):
-            group = [g for g, j in enumerate(joints) if code[j] == axis]
-            if group:
-                rows = [idx_q[joints[g]] for g in group]
-                axis_groups.append((axis, i, c, group, len(group) == k, rows))
-        flyers = [(g, idx_q[j], idx_v[j]) for g, j in enumerate(joints) if code[j] == _FREE_FLYER]
-        revolute = [g for g, j in enumerate(joints) if code[j] != _FREE_FLYER]
-        # the Jacobian columns of this depth: the joint at this depth on each leg's path
-        legs = [i for i, chain in enumerate(chains) if len(chain) > d]
-        on_path = [chains[i][d] for i in legs]
-        jac_flyers = []
-        for j in sorted({j for j in on_path if code[j] == _FREE_FLYER}):
-            carried = [g for g, jj in enumerate(on_path) if jj == j]  # the legs it carries
-            jac_flyers.append((slot[j], carried, _contiguous([legs[g] for g in carried])))
-        on_revolute = [g for g, j in enumerate(on_path) if code[j] != _FREE_FLYER]
-        jac_axes = [code[on_path[g]] for g in on_revolute]
-        at = [joint_chains[legs[g]].index(on_path[g]) for g in on_revolute]
-        rows_rev = [legs[g] for g in on_revolute]
-        depths.append(
-            {
-                "k": k,
-                "placement_rot": placement_rot,
-                "placement_pos": np.array([model.jointPlacements[j].translation for j in joints]),
-                "identity": bool(np.all(placement_rot == np.eye(3))),
-                "up": up,
-                "up_all": up is not None and up == list(range(len(levels[d - 1]))),
-                "axis_groups": axis_groups,
-                "flyers": flyers,
-                "revolute": revolute,
-                "revolute_axes": [code[joints[g]] for g in revolute],
-                "revolute_columns": [idx_v[joints[g]] for g in revolute],
-                "legs": legs,
-                "where": [slot[j] for j in on_path],
-                "jac_flyers": jac_flyers,
-                "on_revolute": on_revolute,
-                "uniform": len(on_revolute) == len(legs) and len(set(jac_axes)) == 1,
-                "jac_axes": jac_axes,
-                "jac_target": (
-                    (_contiguous(rows_rev), at[0])
-                    if len(set(at)) == 1 and isinstance(_contiguous(rows_rev), slice)
-                    else (rows_rev, at)
-                ),
-                "masses": masses[d],
-                "levers": np.array([model.inertias[j].lever for j in joints]),
-                "sub_mass": sub_mass[d],
-            }
-        )
-    return _KinematicLayout(
-        depths=depths,
-        feet=[(depth[j] - 1, slot[j]) for j in foot_joint],
-        foot_offset=np.array([frame.placement.translation for frame in frames]),
+    for leg_index, body in enumerate(flyer_body):
+        if n_base and body >= 0:
+            start = model.idx_vs[int(body) + 1]
+            base_columns[leg_index] = np.arange(start, start + 6)
+    return _KernelFeet(
+        foot_body=np.array([j - 1 for j in foot_joint], dtype=np.int64),
+        foot_offset=np.array([frame.placement.translation for frame in frames], dtype=float),
+        chain_body=chain_body,
+        flyer_body=flyer_body,
         joint_columns=joint_columns,
         base_columns=base_columns,
-        total_mass=sum(float(m.sum()) for m in masses),
     )
 
 
-def _kinematics_vectorised(
+def _compiled_terms(
     robot: Robot,
-    q: np.ndarray,
-    codes: list[int],
-    trig: tuple[np.ndarray, np.ndarray] | None = None,
-) -> tuple[FootJacobianBlocks, np.ndarray, np.ndarray, np.ndarray]:
-    """Foot Jacobians, foot positions, centre of mass and G, vectorised over the samples.
-
-    The joints of one depth in the tree are placed together, ``oMi = oMparent * placement *
-    M_joint(q)``, in arrays of their own with the samples along the last axis. A path from the
-    root to a foot has one joint at each depth, so every depth adds one Jacobian column per
-    leg: ``axis × (p_foot - o_i)`` (world axes) for a revolute joint; ``[R, -skew(p_foot -
-    o_base) R]`` for a free flyer (its velocity is in the base frame). Gravity: with ``m_j``
-    and ``s_j`` the mass and first moment (``sum m c``) of the bodies a joint carries,
-    ``G_j = -z_j . ((s_j - m_j o_j) × g)`` for a revolute joint; a free flyer's rows are
-    ``-m_j R^T g`` and ``-R^T ((s_j - m_j o_j) × g)``. ``trig`` is ``_joint_trig(q)``
-    when already computed (the vectorised RNEA reads the same cosines and sines).
-
-    Returns:
-        the foot Jacobians' nonzero columns per leg (:class:`FootJacobianBlocks`), foot
-        positions (N, n_legs, 3), centre of mass (N, 3) and generalized gravity (N, nv).
-    """
-    model = robot.model
-    layout: _KinematicLayout = per_robot(
-        robot, "vectorised_kinematics", lambda: _kinematic_layout(robot, codes)
-    )
-    n, nv, n_legs = q.shape[0], model.nv, robot.n_legs
-    q_t = q.T  # (nq, N)
-    cos_q, sin_q = trig if trig is not None else _joint_trig(q)
-    g_world = np.asarray(model.gravity.linear, dtype=float)
-
-    # forward kinematics, one depth at a time: rot (k, 3, 3, N), pos (k, 3, N) per depth
-    rots: list[np.ndarray] = []
-    poss: list[np.ndarray] = []
-    for d, level in enumerate(layout.depths):
-        k = level["k"]
-        placement_rot, placement_pos = level["placement_rot"], level["placement_pos"]
-        if d == 0:  # children of the universe
-            rot_in = np.broadcast_to(placement_rot[..., None], (k, 3, 3, n))
-            pos = np.broadcast_to(placement_pos[..., None], (k, 3, n)).copy()
-        else:
-            up = level["up"]
-            rot_parent, pos_parent = _gather(rots[d - 1], up), _gather(poss[d - 1], up)
-            pos = pos_parent + np.einsum("kabn,kb->kan", rot_parent, placement_pos)
-            if level["identity"]:
-                rot_in = np.broadcast_to(rot_parent, (k, 3, 3, n))
-            else:
-                rot_in = np.einsum("kabn,kbc->kacn", rot_parent, placement_rot)
-        rot = np.empty((k, 3, 3, n))
-        for axis, i, c, group, every, rows in level["axis_groups"]:
-            sel = slice(None) if every else group
-            cos, sin = cos_q[rows][:, None, :], sin_q[rows][:, None, :]  # (g, 1, N)
-            col_i, col_c = rot_in[sel, :, i, :], rot_in[sel, :, c, :]
-            rot[sel, :, axis, :] = rot_in[sel, :, axis, :]
-            rot[sel, :, i, :] = cos * col_i + sin * col_c
-            rot[sel, :, c, :] = cos * col_c - sin * col_i
-        for g, iq, _ in level["flyers"]:
-            rot_joint = np.moveaxis(_quaternion_to_rotation(q[:, iq + 3 : iq + 7]), 0, -1)
-            rot[g] = np.einsum("abn,bcn->acn", rot_in[g], rot_joint)
-            pos[g] = pos[g] + np.einsum("abn,bn->an", rot_in[g], q_t[iq : iq + 3])
-        rots.append(rot)
-        poss.append(pos)
-
-    feet = np.empty((n_legs, 3, n))
-    for leg_index, (d, s_) in enumerate(layout.feet):
-        feet[leg_index] = poss[d][s_] + np.einsum(
-            "abn,b->an", rots[d][s_], layout.foot_offset[leg_index]
-        )
-
-    # foot Jacobians, one depth at a time: the joint of that depth on each leg's path. Per
-    # leg, only its chain's columns: the revolute joints (block column = their position on
-    # the chain) and the free flyer (6 columns), samples last while they are filled.
-    joint_blocks = np.zeros((n_legs, layout.joint_columns.shape[1], 3, n))
-    base_blocks = np.zeros((n_legs, layout.base_columns.shape[1], 3, n))
-    for d, level in enumerate(layout.depths):
-        legs = level["legs"]
-        if not legs:
-            continue
-        where = level["where"]
-        rot, pos = _gather(rots[d], where), _gather(poss[d], where)  # (l, 3, 3, N), (l, 3, N)
-        lever = feet[_contiguous(legs)] - pos  # (l, 3, N)
-        for s_, carried, sel in level["jac_flyers"]:
-            rot_j = np.swapaxes(rots[d][s_], 0, 1)[None]  # columns of R along axis 1
-            # columns 0-2: R[:, c]; columns 3-5: R[:, c] × lever (-skew(lever) R)
-            base_blocks[sel, :3] = rot_j
-            base_blocks[sel, 3:] = _cross(rot_j, lever[_contiguous(carried)][:, None])
-        revolute = level["on_revolute"]
-        if revolute:
-            axes = level["jac_axes"]
-            picked = (
-                rot if rot.shape[0] == len(legs) else np.broadcast_to(rot, (len(legs), 3, 3, n))
-            )
-            if level["uniform"]:
-                columns = _cross(picked[:, :, axes[0], :], lever)  # (l, 3, N)
-            else:
-                columns = _cross(picked[revolute, :, axes, :], lever[revolute])
-            rows, at = level["jac_target"]
-            joint_blocks[rows, at] = columns
-    blocks = FootJacobianBlocks(
-        joints=joint_blocks.transpose(3, 0, 2, 1),
-        joint_columns=layout.joint_columns,
-        base=base_blocks.transpose(3, 0, 2, 1),
-        base_columns=layout.base_columns,
-    )
-
-    # centre of mass, then the subtrees' first moments (deepest depth first)
-    moments = []
-    for d, level in enumerate(layout.depths):
-        com_links = poss[d] + np.einsum("kabn,kb->kan", rots[d], level["levers"])
-        moments.append(level["masses"][:, None, None] * com_links)
-    com = sum(moment.sum(axis=0) for moment in moments) / layout.total_mass
-    for d in range(len(layout.depths) - 1, 0, -1):
-        level = layout.depths[d]
-        if level["up_all"]:
-            moments[d - 1] = moments[d - 1] + moments[d]
-        else:
-            moments[d - 1] = moments[d - 1].copy()
-            np.add.at(moments[d - 1], level["up"], moments[d])
-    gravity = np.empty((n, nv))
-    for d, level in enumerate(layout.depths):
-        sub_mass = level["sub_mass"]
-        arm = moments[d] - sub_mass[:, None, None] * poss[d]  # (k, 3, N)
-        # (s_j - m_j o_j) × g
-        torque = np.stack(
-            [
-                arm[:, 1] * g_world[2] - arm[:, 2] * g_world[1],
-                arm[:, 2] * g_world[0] - arm[:, 0] * g_world[2],
-                arm[:, 0] * g_world[1] - arm[:, 1] * g_world[0],
-            ],
-            axis=1,
-        )
-        for g, _, iv in level["flyers"]:
-            rot_j = rots[d][g]
-            gravity[:, iv : iv + 3] = -sub_mass[g] * np.einsum("abn,a->nb", rot_j, g_world)
-            gravity[:, iv + 3 : iv + 6] = -np.einsum("abn,an->nb", rot_j, torque[g])
-        revolute = level["revolute"]
-        if revolute:
-            axis_world = rots[d][revolute, :, level["revolute_axes"], :]  # (r, 3, N)
-            values = -np.sum(axis_world * torque[revolute], axis=1)  # (r, N)
-            gravity[:, level["revolute_columns"]] = values.T
-    return (
-        blocks,
-        np.ascontiguousarray(feet.transpose(2, 0, 1)),
-        np.ascontiguousarray(com.T),
-        gravity,
-    )
-
-
-@dataclass(frozen=True)
-class _RneaTree:
-    """What :func:`_rnea_vectorised` reads from a model, by depth in the tree (root first).
-
-    ``up``: per depth, the position of each joint's parent in the depth above (None for the
-    children of the universe). ``placement``: (k, 6, 6) action matrices taking motion vectors
-    from the parent's frame to the joint's frame before its own motion (``jointPlacements[j]``
-    inverse); ``inertia``: (k, 6, 6) spatial inertias of the bodies in their joints' frames.
-    ``revolute``: per depth ``(axis, rows, v columns, q columns)`` of the revolute joints about
-    each coordinate axis; ``free_flyers``: per depth ``(row, first v index)``.
-    """
-
-    up: list[list[int] | None]
-    placement: list[np.ndarray]
-    placement_t: list[np.ndarray]
-    inertia: list[np.ndarray]
-    revolute: list[list[tuple[int, slice | list[int], list[int], list[int]]]]
-    free_flyers: list[list[tuple[int, int]]]
-
-
-_RNEA_TREES: dict[int, tuple[weakref.ref, Any]] = {}
-
-
-def _rnea_tree(model: pin.Model) -> _RneaTree | None:
-    """:class:`_RneaTree` of ``model``, kept per model; None when the tree is not supported.
-
-    Supported: the joints :func:`_kinematic_tree` accepts, and no rotor inertia (armature).
-    """
-
-    def make() -> _RneaTree | None:
-        codes = _kinematic_tree(model)
-        if codes is None or np.any(np.asarray(model.armature)):
-            return None
-        nj, parents = model.njoints, list(model.parents)
-        code = [0, *codes]
-        depth = [0] * nj
-        for j in range(1, nj):
-            depth[j] = depth[parents[j]] + 1
-        levels = [[j for j in range(1, nj) if depth[j] == d] for d in range(1, max(depth) + 1)]
-        slot = [0] * nj
-        for joints in levels:
-            for position, j in enumerate(joints):
-                slot[j] = position
-        up: list[list[int] | None] = []
-        placement, placement_t, inertia, revolute, free_flyers = [], [], [], [], []
-        for d, joints in enumerate(levels):
-            up.append(None if d == 0 else [slot[parents[j]] for j in joints])
-            matrices = np.array([model.jointPlacements[j].toActionMatrixInverse() for j in joints])
-            placement.append(matrices)
-            placement_t.append(np.ascontiguousarray(np.swapaxes(matrices, 1, 2)))
-            inertia.append(np.array([model.inertias[j].matrix() for j in joints]))
-            groups: list[tuple[int, slice | list[int], list[int], list[int]]] = []
-            for axis in range(3):
-                rows = [g for g, j in enumerate(joints) if code[j] == axis]
-                if not rows:
-                    continue
-                sel: slice | list[int] = slice(None) if len(rows) == len(joints) else rows
-                v_cols = [model.idx_vs[joints[g]] for g in rows]
-                q_cols = [model.idx_qs[joints[g]] for g in rows]
-                groups.append((axis, sel, v_cols, q_cols))
-            revolute.append(groups)
-            free_flyers.append(
-                [(g, model.idx_vs[j]) for g, j in enumerate(joints) if code[j] == _FREE_FLYER]
-            )
-        return _RneaTree(up, placement, placement_t, inertia, revolute, free_flyers)
-
-    return _remembered(_RNEA_TREES, model, make)
-
-
-def _parents_of(values: np.ndarray, up: list[int]) -> np.ndarray:
-    """``values[up]`` (a view when every joint has the same parent or its own row)."""
-    if len(set(up)) == 1:
-        return values[up[0] : up[0] + 1]
-    if up == list(range(values.shape[0])):
-        return values
-    return values[up]
-
-
-def _add_to_parents(parents: np.ndarray, children: np.ndarray, up: list[int]) -> None:
-    """Add each row of ``children`` to the row ``up`` of ``parents``, in place."""
-    if len(set(up)) == 1:
-        parents[up[0]] += children.sum(axis=0)
-    elif up == list(range(parents.shape[0])):
-        parents += children
-    else:
-        np.add.at(parents, up, children)
-
-
-def _rnea_vectorised(
-    model: pin.Model,
-    tree: _RneaTree,
+    codes: tuple[int, ...],
     q: np.ndarray,
     v: np.ndarray,
     a: np.ndarray,
-    trig: tuple[np.ndarray, np.ndarray] | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """M(q) qdd and H(q, qd) of every sample: one forward and one backward pass of RNEA.
-
-    Spatial vectors ``(linear, angular)`` in each joint's own frame, as Pinocchio's RNEA: the
-    joints of one depth of the tree together, the samples along the last axis. The forward
-    pass carries, per body, its velocity V and two accelerations, one driven by qdd (``A_a =
-    X A_a,parent + S qdd``) and one by the velocities (``A_b = X A_b,parent + V × S qd``); a
-    body's forces are ``I A_a`` and ``I A_b + V ×* I V``. The backward pass sums them down
-    the tree and projects them on the joints: M qdd from the first, H from the second (RNEA is
-    linear in what drives it; G comes from the subtrees' masses). A revolute joint about a
-    coordinate axis rotates two components of each vector; a free-flyer root's v and a are
-    already its body's velocity and acceleration in its own frame.
+    *,
+    with_motion: bool,
+) -> tuple[
+    tuple[np.ndarray, np.ndarray, np.ndarray] | None,
+    np.ndarray,
+    FootJacobianBlocks,
+    np.ndarray,
+    np.ndarray,
+]:
+    """The terms of every sample, from the compiled :mod:`hexdyn.dynamics_kernel`.
 
     Args:
-        model: the Pinocchio model.
-        tree: ``_rnea_tree(model)``.
-        q: configurations (N, nq).
-        v: velocities (N, nv).
-        a: accelerations (N, nv).
-        trig: ``_joint_trig(q)`` when already computed.
+        robot: the robot; its model's joints have the codes ``codes``.
+        codes: ``_kinematic_tree(robot.model)``.
+        q: configurations (N, nq), C-contiguous.
+        v: velocities (N, nv), C-contiguous.
+        a: accelerations (N, nv), C-contiguous.
+        with_motion: compute M qdd and H too; else only G and the kinematics (for a tree with
+            armature, whose M qdd and H come from Pinocchio).
 
     Returns:
-        M qdd and H, (N, nv) each, N·m and N in Pinocchio's velocity layout.
+        (M qdd, H, M qdd + H + G), (N, nv) each, or None without ``with_motion``; G (N, nv);
+        all N·m and N in Pinocchio's velocity layout. Then the foot Jacobians' nonzero columns
+        (:class:`FootJacobianBlocks`), the foot positions (N, n_legs, 3), m, world, and the
+        centre of mass (N, 3), m, world.
     """
-    n, nv = v.shape
-    v_t, a_t = v.T, a.T
-    cos_q, sin_q = trig if trig is not None else _joint_trig(q)
-    depths = len(tree.up)
-    motions: list[np.ndarray] = []  # per depth (k, 6, 3, N): V, A_a, A_b
-    forces: list[np.ndarray] = []  # per depth (k, 6, 2, N): I A_a, I A_b + V ×* I V
-    turns: list[list[tuple[np.ndarray, np.ndarray]]] = []  # per depth and group: cos, sin
-    for d in range(depths):
-        placement = tree.placement[d]
-        k = placement.shape[0]
-        up = tree.up[d]
-        if up is None:
-            motion = np.zeros((k, 6, 3, n))
-        else:
-            source = _parents_of(motions[d - 1], up)
-            motion = np.matmul(placement, source.reshape(source.shape[0], 6, 3 * n))
-            motion = motion.reshape(k, 6, 3, n)
-        depth_turns = []
-        for axis, sel, v_cols, q_cols in tree.revolute[d]:
-            i, c = _MIXED_COLUMNS[axis]
-            cos, sin = cos_q[q_cols][:, None, None, :], sin_q[q_cols][:, None, None, :]
-            depth_turns.append((cos, sin))
-            # into the joint's frame: rotate (linear and angular) by the joint angle
-            x_i, x_c = motion[sel, i::3], motion[sel, c::3]  # (r, 2, 3, N) each
-            new_i = cos * x_i + sin * x_c
-            motion[sel, c::3] = cos * x_c - sin * x_i
-            motion[sel, i::3] = new_i
-            qd, qdd = v_t[v_cols][:, None, :], a_t[v_cols][:, None, :]
-            motion[sel, 3 + axis, 0] += qd[:, 0]
-            motion[sel, 3 + axis, 1] += qdd[:, 0]
-            # V × (e_axis qd): (v × e qd, w × e qd); (x × e)_i = x_c, (x × e)_c = -x_i
-            velocity = motion[sel, :, 0]  # (r, 6, N)
-            motion[sel, i::3, 2] += qd * velocity[:, c::3]
-            motion[sel, c::3, 2] -= qd * velocity[:, i::3]
-        turns.append(depth_turns)
-        for g, iv in tree.free_flyers[d]:
-            motion[g, :, 0] = v_t[iv : iv + 6]
-            motion[g, :, 1] = a_t[iv : iv + 6]
-            motion[g, :, 2] = 0.0
-        motions.append(motion)
-        products = np.matmul(tree.inertia[d], motion.reshape(k, 6, 3 * n)).reshape(k, 6, 3, n)
-        # V ×* h, h = I V the momentum: (w × h_lin, v × h_lin + w × h_ang)
-        lin, ang = motion[:, :3, 0], motion[:, 3:, 0]
-        h_lin, h_ang = products[:, :3, 0], products[:, 3:, 0]
-        bias = products[:, :, 2]
-        bias[:, :3] += _cross(ang, h_lin)
-        bias[:, 3:] += _cross(lin, h_lin) + _cross(ang, h_ang)
-        forces.append(products[:, :, 1:])
+    from hexdyn import dynamics_kernel
 
-    inertial = np.empty((n, nv))
-    nonlinear = np.empty((n, nv))
-    for d in range(depths - 1, -1, -1):
-        force = forces[d]
-        for (axis, sel, v_cols, _), (cos, sin) in zip(tree.revolute[d], turns[d], strict=True):
-            inertial[:, v_cols] = force[sel, 3 + axis, 0].T
-            nonlinear[:, v_cols] = force[sel, 3 + axis, 1].T
-            if d > 0:  # back into the placement frame
-                i, c = _MIXED_COLUMNS[axis]
-                f_i, f_c = force[sel, i::3], force[sel, c::3]
-                new_i = cos * f_i - sin * f_c
-                force[sel, c::3] = sin * f_i + cos * f_c
-                force[sel, i::3] = new_i
-        for g, iv in tree.free_flyers[d]:
-            inertial[:, iv : iv + 6] = force[g, :, 0].T
-            nonlinear[:, iv : iv + 6] = force[g, :, 1].T
-        up = tree.up[d]
-        if up is not None:
-            k = force.shape[0]
-            moved = np.matmul(tree.placement_t[d], force.reshape(k, 6, 2 * n))
-            _add_to_parents(forces[d - 1], moved.reshape(k, 6, 2, n), up)
-    return inertial, nonlinear
+    model = robot.model
+    tree = _kernel_tree(model, codes)
+    layout: _KernelFeet = per_robot(
+        robot, "dynamics_kernel_feet", lambda: _kernel_feet(robot, codes)
+    )
+    n, nv = v.shape
+    n_legs, n_chain = layout.chain_body.shape
+    n_base = layout.base_columns.shape[1]
+    gravity = np.empty((n, nv))
+    inertial, nonlinear, rnea = (
+        (np.empty((n, nv)), np.empty((n, nv)), np.empty((n, nv)))
+        if with_motion
+        else (gravity, gravity, gravity)  # neither read nor written
+    )
+    feet = np.empty((n, n_legs, 3))
+    com = np.empty((n, 3))
+    # samples last, as FootJacobianBlocks.transpose_times reads them
+    jac_joints = np.empty((n_legs, n_chain, 3, n))
+    jac_base = np.empty((n_legs, n_base, 3, n))
+    dynamics_kernel.dynamics_terms(
+        tree.parent,
+        tree.code,
+        tree.idx_q,
+        tree.idx_v,
+        tree.placement_rotation,
+        tree.placement_translation,
+        tree.placement_identity,
+        tree.mass,
+        tree.lever,
+        tree.inertia_com,
+        np.array(model.gravity.linear, dtype=float),
+        layout.foot_body,
+        layout.foot_offset,
+        layout.chain_body,
+        layout.flyer_body,
+        q,
+        v,
+        a,
+        with_motion,
+        inertial,
+        nonlinear,
+        gravity,
+        rnea,
+        feet,
+        com,
+        jac_joints,
+        jac_base,
+    )
+    blocks = FootJacobianBlocks(
+        joints=jac_joints.transpose(3, 0, 2, 1),
+        joint_columns=layout.joint_columns,
+        base=jac_base.transpose(3, 0, 2, 1),
+        base_columns=layout.base_columns,
+    )
+    motion = (inertial, nonlinear, rnea) if with_motion else None
+    return motion, gravity, blocks, feet, com
 
 
 def _kinematics_loop(
@@ -1111,17 +832,20 @@ def compute_dynamics_terms(
         v: velocities, (N, nv) or (nv,): [linear (m/s), angular (rad/s), both in the base
             frame, joints (rad/s)].
         a: accelerations, (N, nv) or (nv,), the time derivative of ``v``, m/s^2 and rad/s^2.
-        method: ``"fast"`` (batched RNEA, vectorised kinematics) or ``"reference"`` (CRBA,
-            generalized gravity, nonlinear effects and frame Jacobians sample by sample).
-        n_threads: threads of Pinocchio's batched RNEA of the fast method; None computes
-            M qdd and H with the vectorised RNEA in NumPy instead (one thread, all samples
-            at once; :func:`hexdyn.analyze` does) for trees of a free-flyer root and
-            axis-aligned revolute joints without armature, and on :data:`DEFAULT_THREADS`
-            threads for other trees. 1 runs a plain loop (so
-            do batches of fewer than 24 states, and Pinocchio builds without
-            ``rneaInParallel``). Batches of at most :data:`LOOP_MAX_SAMPLES` states are
-            computed state by state. On cores shared with other busy processes, 1 can be
-            faster.
+        method: ``"fast"`` (compiled or batched RNEA, compiled kinematics) or ``"reference"``
+            (CRBA, generalized gravity, nonlinear effects and frame Jacobians sample by
+            sample).
+        n_threads: threads of Pinocchio's batched RNEA of the fast method. None computes
+            every term with the compiled kernel instead (:mod:`hexdyn.dynamics_kernel`, one
+            thread, all samples in one call; :func:`hexdyn.analyze` does) for trees of a
+            free-flyer root and revolute joints about a coordinate axis, without armature,
+            and with Pinocchio on :data:`DEFAULT_THREADS` threads for other trees. 1 runs a
+            plain loop (so do batches of fewer than 24 states, and Pinocchio builds without
+            ``rneaInParallel``). With an integer, G and the kinematics still come from the
+            kernel where the joints allow it. Batches of at most :data:`LOOP_MAX_SAMPLES`
+            states are computed state by state with Pinocchio. On cores shared with other
+            busy processes, 1 can be faster than 2. The kernel is compiled on its first use
+            (a few seconds, then cached on disk next to the module).
 
     Returns:
         The :class:`DynamicsTerms`, N samples (N = 1 for a single state).
@@ -1143,7 +867,7 @@ def compute_dynamics_terms(
     n = q_arr.shape[0]
     codes = _kinematic_tree(model) if method == "fast" and n > LOOP_MAX_SAMPLES else None
     tree = _rnea_tree(model) if codes is not None and n_threads is None else None
-    jac: np.ndarray | None = None  # dense, or the vectorised kinematics' blocks
+    jac: np.ndarray | None = None  # dense, or the compiled kernel's blocks
     blocks: FootJacobianBlocks | None = None
     try:  # the Pinocchio calls
         if method == "reference":
@@ -1167,13 +891,13 @@ def compute_dynamics_terms(
             f"Pinocchio failed computing the dynamics terms of {model.name!r} "
             f"({method} method): {exc}"
         ) from exc
-    trig = _joint_trig(q_arr) if codes is not None else None
     if codes is not None:
-        blocks, feet, com, gravity = _kinematics_vectorised(robot, q_arr, codes, trig)
-    if tree is not None:
-        inertial, nonlinear = _rnea_vectorised(model, tree, q_arr, v_arr, a_arr, trig)
-        rnea = inertial + nonlinear + gravity
-    elif method == "fast" and n > LOOP_MAX_SAMPLES:
+        motion, gravity, blocks, feet, com = _compiled_terms(
+            robot, codes, q_arr, v_arr, a_arr, with_motion=tree is not None
+        )
+        if motion is not None:
+            inertial, nonlinear, rnea = motion
+    if method == "fast" and n > LOOP_MAX_SAMPLES and tree is None:
         inertial = rnea - no_acc
         nonlinear = no_acc - gravity
     return DynamicsTerms(
