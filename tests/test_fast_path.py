@@ -1,9 +1,9 @@
 """The fast paths equal the straightforward ones: planner, dynamics, forces, stability, pipeline.
 
-Each fast path (vectorised planner, batched dynamics, closed-form forces with a QP only where a
-cone binds, vectorised stability margins) is compared with the straightforward implementation
-it replaces, kept as the reference (``method="reference"``, ``ForceOptions(fast=False)``), to
-1e-8 in SI units.
+Each fast path (stacked and compiled planner, compiled dynamics, closed-form forces with a QP
+only where a cone binds, vectorised stability margins) is compared with the straightforward
+implementation it replaces, kept as the reference (``method="reference"``,
+``ForceOptions(fast=False)``), to 1e-8 in SI units.
 """
 
 from __future__ import annotations
@@ -207,15 +207,15 @@ def random_states(robot, n, rng):
 @pytest.mark.parametrize("floating_base", [True, False])
 @pytest.mark.parametrize("n", [1, LOOP_MAX_SAMPLES, LOOP_MAX_SAMPLES + 1, 200])
 def test_fast_dynamics_equal_the_reference_per_sample(n, floating_base, rng):
-    """Both fast paths: state by state (n <= LOOP_MAX_SAMPLES) and batched with NumPy's G."""
+    """Both fast paths: state by state (n <= LOOP_MAX_SAMPLES) and batched (compiled kernel)."""
     robot = load_robot(floating_base=floating_base)
     states = random_states(robot, n, rng)
     fast = compute_dynamics_terms(robot, *states)
     reference = compute_dynamics_terms(robot, *states, method="reference")
-    numpy_rnea = compute_dynamics_terms(robot, *states, n_threads=None)
+    compiled = compute_dynamics_terms(robot, *states, n_threads=None)
     for field in DYNAMICS_FIELDS:
         np.testing.assert_allclose(
-            getattr(numpy_rnea, field), getattr(reference, field), rtol=0, atol=ATOL, err_msg=field
+            getattr(compiled, field), getattr(reference, field), rtol=0, atol=ATOL, err_msg=field
         )
         np.testing.assert_allclose(
             getattr(fast, field), getattr(reference, field), rtol=0, atol=ATOL, err_msg=field
@@ -223,7 +223,7 @@ def test_fast_dynamics_equal_the_reference_per_sample(n, floating_base, rng):
 
 
 def test_jacobian_blocks_equal_the_dense_jacobians(robot, rng):
-    """The vectorised kinematics keep each leg's columns; J^T f and J_base from them."""
+    """The compiled kinematics keep each leg's columns; J^T f and J_base from them."""
     states = random_states(robot, 40, rng)
     fast = compute_dynamics_terms(robot, *states, n_threads=None)
     reference = compute_dynamics_terms(robot, *states, method="reference")
@@ -521,8 +521,8 @@ def _rnea_robots():
 
 
 @pytest.mark.parametrize("name", ["hexapod", "hexapod-fixed", "solo12", "hexapod_sagittal"])
-def test_numpy_rnea_equals_pinocchio(name, rng):
-    """The vectorised RNEA: M qdd + H + G against pin.rnea, and each term against Pinocchio."""
+def test_compiled_rnea_equals_pinocchio(name, rng):
+    """The compiled RNEA: M qdd + H + G against pin.rnea, and each term against Pinocchio."""
     from hexdyn.dynamics import _rnea_tree
 
     robots = _rnea_robots()
@@ -547,8 +547,8 @@ def test_numpy_rnea_equals_pinocchio(name, rng):
         )
 
 
-def test_numpy_rnea_falls_back_to_pinocchio_for_other_trees(robot):
-    """Rotor inertia (armature) is not in the vectorised RNEA: Pinocchio computes the terms."""
+def test_compiled_rnea_falls_back_to_pinocchio_for_other_trees(robot):
+    """Rotor inertia (armature) is not in the compiled RNEA: Pinocchio computes the terms."""
     from hexdyn.dynamics import _rnea_tree
 
     model = robot.model.copy()
@@ -560,7 +560,7 @@ def test_numpy_rnea_falls_back_to_pinocchio_for_other_trees(robot):
 @pytest.mark.parametrize("gait", GAITS)
 def test_every_legs_phases_at_once_equal_each_legs(robot, gait):
     """The planner's phases of all legs together equal one leg at a time (np.unique)."""
-    from hexdyn.motion import _all_leg_phases, _leg_phases, _Schedule
+    from hexdyn.motion import _Schedule, _stacked_phases
 
     motion = plan_motion(robot, gait, rate_hz=50.0, cycles=2)
     period = motion.plan.cycle_time_s
@@ -572,11 +572,26 @@ def test_every_legs_phases_at_once_equal_each_legs(robot, gait):
         support_time=motion.gait.support_duration_s(period),
         swing_time=motion.gait.swing_duration_s(period),
     )
-    for i, together in enumerate(_all_leg_phases(schedule)):
+    ph = _stacked_phases(schedule)
+    p, s = ph.n_sampled, ph.n_swings
+    for i in range(robot.n_legs):
         sup = np.flatnonzero(schedule.contact[:, i])
+        swg = np.flatnonzero(~schedule.contact[:, i])
         sampled, sup_phase = np.unique(schedule.start[sup, i], return_inverse=True)
-        np.testing.assert_array_equal(sampled, together.touchdowns[: len(sampled)])
-        one = _leg_phases(schedule, i)
-        np.testing.assert_array_equal(sup_phase.ravel(), together.sup_phase)
-        for field in ("sup", "swg", "sup_phase", "lifts", "swing_of", "touchdowns"):
-            np.testing.assert_array_equal(getattr(together, field), getattr(one, field))
+        lifts, swing_of = np.unique(schedule.start[swg, i], return_inverse=True)
+        mine_sup, mine_swg = ph.sup_leg == i, ph.swg_leg == i
+        np.testing.assert_array_equal(ph.sup_sample[mine_sup], sup)
+        np.testing.assert_array_equal(ph.swg_sample[mine_swg], swg)
+        mine_sampled = np.flatnonzero(ph.touchdown_leg[:p] == i)
+        np.testing.assert_array_equal(ph.touchdowns[mine_sampled], sampled)
+        np.testing.assert_array_equal(mine_sampled[sup_phase.ravel()], ph.sup_phase[mine_sup])
+        mine_lifts = np.flatnonzero(ph.lift_leg == i)
+        np.testing.assert_array_equal(ph.lifts[mine_lifts], lifts)
+        np.testing.assert_array_equal(mine_lifts[swing_of.ravel()], ph.swing_of[mine_swg])
+        # the support phases each swing joins: the one ending at lift-off, the next touchdown
+        np.testing.assert_allclose(
+            ph.touchdowns[p + mine_lifts], lifts - schedule.support_time, atol=1e-12
+        )
+        np.testing.assert_allclose(
+            ph.touchdowns[p + s + mine_lifts], lifts + schedule.swing_time, atol=1e-12
+        )

@@ -171,3 +171,29 @@ def test_swing_space_shapes_the_foot_path(robot, space, apex_m, apex_time_s):
 def test_unknown_swing_space():
     with pytest.raises(InputError, match=r"unknown swing space 'polar'; valid: joint, cartesian"):
         GaitPlan(swing_space="polar")
+
+
+@pytest.mark.parametrize("gait", ["tripod", "wave"])
+@pytest.mark.parametrize("middle_velocity", ["paper", "cartesian"])
+def test_compiled_legs_equal_the_numpy_legs(robot, gait, middle_velocity, monkeypatch):
+    """The compiled loops for closed-form legs give the NumPy planner's motion."""
+    import hexdyn.motion as motion_module
+    from hexdyn.trajectory import SwingParams
+
+    plan = GaitPlan(swing=SwingParams(middle_velocity=middle_velocity))
+    compiled = plan_motion(robot, gait, rate_hz=50.0, cycles=2, plan=plan)
+    monkeypatch.setattr(motion_module, "_exact_legs_compiled", lambda *args: None)
+    numpy_only = plan_motion(robot, gait, rate_hz=50.0, cycles=2, plan=plan)
+    for field in ("q", "v", "a", "foot_targets_world"):
+        np.testing.assert_allclose(
+            getattr(compiled, field), getattr(numpy_only, field), rtol=0, atol=1e-12
+        )
+    for key, value in compiled.continuity.items():
+        np.testing.assert_allclose(value, numpy_only.continuity[key], rtol=0, atol=1e-12)
+
+
+def test_compiled_legs_leave_an_unreachable_foothold_to_the_numpy_planner(robot):
+    """A target out of reach raises the NumPy planner's error, naming the leg and time."""
+    plan = GaitPlan(foot_reach_m=0.6)
+    with pytest.raises(UnreachableTarget, match=r"leg \d .* at t = "):
+        plan_motion(robot, "tripod", rate_hz=50.0, plan=plan)

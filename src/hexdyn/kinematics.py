@@ -539,6 +539,26 @@ class LegSet:
         object.__setattr__(self, "_hip", np.array([k.hip_position_body for k in self.kins]))
         object.__setattr__(self, "_rot", np.array([k.hip_rotation_body for k in self.kins]))
 
+    @property
+    def table(self) -> np.ndarray:
+        """(n_legs, 5) each leg's ``(a1, a2, a3, cos alpha1, sin alpha1)``, m and 1."""
+        return self._table  # type: ignore[attr-defined]
+
+    @property
+    def sign(self) -> np.ndarray:
+        """(n_legs,) the sign of each leg's ``sin alpha1``."""
+        return self._sign  # type: ignore[attr-defined]
+
+    @property
+    def lower(self) -> np.ndarray:
+        """(n_legs, 3) the joints' lower limits, rad."""
+        return self._lower  # type: ignore[attr-defined]
+
+    @property
+    def upper(self) -> np.ndarray:
+        """(n_legs, 3) the joints' upper limits, rad."""
+        return self._upper  # type: ignore[attr-defined]
+
     def _params(self, leg: np.ndarray) -> tuple:
         table = self._table[leg]  # type: ignore[attr-defined]
         return tuple(table[:, i] for i in range(5))

@@ -31,6 +31,7 @@ from hexdyn.trajectory import (
     SUPPORT_MODES,
     BodyMotion,
     BodyTrajectory,
+    PolynomialSamples,
     SupportTrajectory,
     body_profile_for_gait,
     fit_polynomial,
@@ -38,7 +39,6 @@ from hexdyn.trajectory import (
     plan_support,
     plan_swing,
     plan_swing_cartesian,
-    quintic_through,
     sample_times,
 )
 from hexdyn.trajectory._legs import (
@@ -48,7 +48,8 @@ from hexdyn.trajectory._legs import (
     leg_axes,
 )
 from hexdyn.trajectory.body import DiagonalSway
-from hexdyn.trajectory.swing import middle_joint_velocities, swing_middle_points
+from hexdyn.trajectory.polynomial import quintic_coefficients
+from hexdyn.trajectory.swing import swing_middle_joint_velocities, swing_middle_points
 
 #: Planning methods of :func:`plan_motion`.
 PLAN_METHODS = ("fast", "reference")
@@ -163,10 +164,11 @@ def plan_motion(
             numeric legs, used only through their common interface (``ik``, ``fk_body``,
             ``jacobian``, ``jdot_qdot``, ``body_to_leg``, ``leg_to_body``,
             ``hip_rotation_body``, ``leg``), vectorised over (..., 3) arrays.
-        method: ``"fast"`` (every leg's supports and swings planned together, a few
-            vectorised kinematics calls per leg) or ``"reference"`` (one support or swing
-            phase at a time through :func:`~hexdyn.trajectory.plan_support` and
-            :func:`~hexdyn.trajectory.plan_swing`); the two agree to rounding.
+        method: ``"fast"`` (every leg's supports and swings planned together: compiled
+            loops for closed-form legs, stacked NumPy calls for the others) or
+            ``"reference"`` (one support or swing phase at a time through
+            :func:`~hexdyn.trajectory.plan_support` and :func:`~hexdyn.trajectory.plan_swing`);
+            the two agree to rounding.
 
     Returns:
         The :class:`Motion`, sampled at ``t = k / rate_hz`` for ``k = 0 .. cycles T rate_hz - 1``
@@ -229,18 +231,19 @@ def plan_motion(
         swing_time=pattern.swing_duration_s(period),
     )
     if method == "reference" or plan.swing_space == "cartesian":
-        legs, feet, q_jump, v_jump, residual = _plan_legs_reference(
+        joints_q, joints_v, joints_a, feet, q_jump, v_jump, residual = _plan_legs_reference(
             kins, touch_legs, schedule, body_motion, body, plan
         )
     else:
         legset = leg_set(robot) if kinematics is None else LegSet.of(tuple(kins))
-        legs, feet, q_jump, v_jump, residual = _plan_legs_fast(
+        joints_q, joints_v, joints_a, feet, q_jump, v_jump, residual = _plan_legs_fast(
             kins, touch_legs, schedule, body_motion, body, plan, legset
         )
-    for kin, (joints_q, joints_v, joints_a) in zip(kins, legs, strict=True):
-        q[:, list(kin.leg.idx_q)] = joints_q
-        v[:, list(kin.leg.idx_v)] = joints_v
-        a[:, list(kin.leg.idx_v)] = joints_a
+    idx_q = [i for kin in kins for i in kin.leg.idx_q]
+    idx_v = [i for kin in kins for i in kin.leg.idx_v]
+    q[:, idx_q] = joints_q.reshape(n, -1)
+    v[:, idx_v] = joints_v.reshape(n, -1)
+    a[:, idx_v] = joints_a.reshape(n, -1)
 
     return Motion(
         t=t,
@@ -388,9 +391,10 @@ class _Schedule:
     swing_time: float
 
 
-# (q, v, a) of one leg's joints, each (N, 3); foot targets (N, n_legs, 3); jumps and residuals
+# every leg's joints q, v, a, each (N, n_legs, 3); foot targets (N, n_legs, 3); per leg the
+# largest q and v jumps and fit residual, (n_legs,) each
 _LegPlans = tuple[
-    list[tuple[np.ndarray, np.ndarray, np.ndarray]], np.ndarray, np.ndarray, np.ndarray, np.ndarray
+    np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray
 ]
 
 
@@ -481,164 +485,231 @@ def _plan_legs_reference(
                 v_jump[i] = max(v_jump[i], float(jumps_v.max()))
             leg_q[rows], leg_v[rows], leg_a[rows] = joints_q, joints_v, joints_a
         legs.append((leg_q, leg_v, leg_a))
-    return legs, feet, q_jump, v_jump, residual
+    joints_q, joints_v, joints_a = (np.stack(x, axis=1) for x in zip(*legs, strict=True))
+    return joints_q, joints_v, joints_a, feet, q_jump, v_jump, residual
 
 
 # --------------------------------------------------------------------------- fast planner
-@dataclass(eq=False)
-class _LegPhases:
-    """One leg's phases in the sampled window and the support states its swings join.
+@dataclass(frozen=True, eq=False)
+class _StackedPhases:
+    """Every leg's phases in the sampled window, the legs end to end.
+
+    Samples, swings and support phases are each ordered by leg, then by time, so the entries
+    of one leg are in time order.
 
     Attributes:
-        sup: (n_sup,) indices of the support samples.
-        swg: (n_swg,) indices of the swing samples.
+        sup_leg: (n_sup,) leg index of each support sample.
+        sup_sample: (n_sup,) sample index of each support sample.
         sup_phase: (n_sup,) index into ``touchdowns`` of each support sample's phase.
-        lifts: (n_swings,) lift-off instants of the sampled swings, s.
+        swg_leg: (n_swg,) leg index of each swing sample.
+        swg_sample: (n_swg,) sample index of each swing sample.
         swing_of: (n_swg,) index into ``lifts`` of each swing sample's swing.
-        touchdowns: (m,) touchdowns of every support phase needed, s: the sampled ones, then
-            the one ending at each lift-off, then the one starting at each swing's touchdown.
+        lifts: (S,) lift-off instants of the sampled swings, s.
+        lift_leg: (S,) leg index of each swing.
+        touchdowns: (P + 2 S,) touchdowns of every support phase needed, s: the P sampled
+            ones, then the one ending at each lift-off (S), then the one starting at each
+            swing's touchdown (S).
+        touchdown_leg: (P + 2 S,) leg index of each of those support phases.
+        n_sampled: P.
     """
 
-    sup: np.ndarray
-    swg: np.ndarray
+    sup_leg: np.ndarray
+    sup_sample: np.ndarray
     sup_phase: np.ndarray
-    lifts: np.ndarray
+    swg_leg: np.ndarray
+    swg_sample: np.ndarray
     swing_of: np.ndarray
+    lifts: np.ndarray
+    lift_leg: np.ndarray
     touchdowns: np.ndarray
+    touchdown_leg: np.ndarray
+    n_sampled: int
 
     @property
     def n_swings(self) -> int:
+        """S, the number of sampled swings of all legs."""
         return int(self.lifts.shape[0])
 
 
-def _distinct_sorted(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``np.unique(values, return_inverse=True)``, without sorting when already sorted."""
-    if values.size == 0:
-        return values.copy(), np.zeros(0, dtype=np.intp)
-    step = values[1:] != values[:-1]
-    if np.all(values[1:] >= values[:-1]):  # a leg's phase starts only grow with time
-        first = np.concatenate([[True], step])
-        return values[first], np.cumsum(first) - 1
-    distinct, inverse = np.unique(values, return_inverse=True)
-    return distinct, inverse.ravel()
+def _distinct_per_leg(
+    leg: np.ndarray, values: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The distinct values of each leg, sorted by leg then value, and each entry's index.
 
+    Args:
+        leg: (M,) leg index of each entry, non-decreasing.
+        values: (M,) the entries' values (phase starts, s).
 
-def _all_leg_phases(schedule: _Schedule) -> list[_LegPhases]:
-    """:func:`_leg_phases` of every leg, the legs' samples together.
-
-    Each leg's phase starts grow with time, so a phase begins where its leg's start changes;
-    otherwise (not expected) each leg is sorted on its own.
+    Returns:
+        ``(distinct (D,), distinct_leg (D,), index (M,))`` with
+        ``distinct[index] == values``.
     """
+    if values.size == 0:
+        return values.copy(), leg.copy(), np.zeros(0, dtype=np.intp)
+    same_leg = leg[1:] == leg[:-1]
+    order = None
+    if not np.all(~same_leg | (values[1:] >= values[:-1])):  # not expected: sort each leg
+        order = np.lexsort((values, leg))
+        leg, values = leg[order], values[order]
+    first = np.empty(values.size, dtype=bool)
+    first[0] = True
+    first[1:] = (leg[1:] != leg[:-1]) | (values[1:] != values[:-1])
+    index = np.cumsum(first) - 1
+    if order is not None:
+        unsorted = np.empty_like(index)
+        unsorted[order] = index
+        index = unsorted
+    return values[first], leg[first], index
+
+
+def _stacked_phases(schedule: _Schedule) -> _StackedPhases:
+    """Every leg's support and swing phases in the sampled window, legs end to end."""
     start, down = schedule.start.T, schedule.contact.T  # (n_legs, N)
-    n_legs = start.shape[0]
-    parts = []
-    for mask in (down, ~down):
-        leg, sample = np.nonzero(mask)  # by leg, then by time
-        values = start[leg, sample]
-        same_leg = leg[1:] == leg[:-1]
-        if not np.all(~same_leg | (values[1:] >= values[:-1])):
-            return [_leg_phases(schedule, i) for i in range(n_legs)]
-        first = np.ones(values.size, dtype=bool)
-        first[1:] = ~same_leg | (values[1:] != values[:-1])
-        distinct_leg = leg[first]
-        counts = np.bincount(leg, minlength=n_legs)
-        distinct_counts = np.bincount(distinct_leg, minlength=n_legs)
-        offsets = np.concatenate([[0], np.cumsum(distinct_counts)[:-1]])
-        local = np.cumsum(first) - 1 - offsets[leg]
-        cuts, distinct_cuts = np.cumsum(counts)[:-1], np.cumsum(distinct_counts)[:-1]
-        parts.append(
-            (
-                np.split(sample, cuts),
-                np.split(local, cuts),
-                np.split(values[first], distinct_cuts),
-            )
-        )
-    (sups, sup_phases, sampled), (swgs, swing_ofs, lifts) = parts
-    return [
-        _LegPhases(
-            sups[i],
-            swgs[i],
-            sup_phases[i],
-            lifts[i],
-            swing_ofs[i],
-            np.concatenate(
-                [sampled[i], lifts[i] - schedule.support_time, lifts[i] + schedule.swing_time]
-            ),
-        )
-        for i in range(n_legs)
-    ]
-
-
-def _leg_phases(schedule: _Schedule, i: int) -> _LegPhases:
-    start, down = schedule.start[:, i], schedule.contact[:, i]
-    sup, swg = np.flatnonzero(down), np.flatnonzero(~down)
-    sampled, sup_phase = _distinct_sorted(start[sup])
-    lifts, swing_of = _distinct_sorted(start[swg])
-    touchdowns = np.concatenate(
-        [sampled, lifts - schedule.support_time, lifts + schedule.swing_time]
+    sup_leg, sup_sample = np.nonzero(down)  # by leg, then by time
+    swg_leg, swg_sample = np.nonzero(~down)
+    sampled, sampled_leg, sup_phase = _distinct_per_leg(sup_leg, start[sup_leg, sup_sample])
+    lifts, lift_leg, swing_of = _distinct_per_leg(swg_leg, start[swg_leg, swg_sample])
+    return _StackedPhases(
+        sup_leg=sup_leg,
+        sup_sample=sup_sample,
+        sup_phase=sup_phase,
+        swg_leg=swg_leg,
+        swg_sample=swg_sample,
+        swing_of=swing_of,
+        lifts=lifts,
+        lift_leg=lift_leg,
+        touchdowns=np.concatenate(
+            [sampled, lifts - schedule.support_time, lifts + schedule.swing_time]
+        ),
+        touchdown_leg=np.concatenate([sampled_leg, lift_leg, lift_leg]),
+        n_sampled=int(sampled.shape[0]),
     )
-    return _LegPhases(sup, swg, sup_phase, lifts, swing_of, touchdowns)
+
+
+def _rows_times(vectors: np.ndarray, matrices: np.ndarray) -> np.ndarray:
+    """``vectors @ matrices`` row by row: (M, 3) and (M, 3, 3) to (M, 3)."""
+    return (
+        vectors[:, 0, None] * matrices[:, 0]
+        + vectors[:, 1, None] * matrices[:, 1]
+        + vectors[:, 2, None] * matrices[:, 2]
+    )
+
+
+def _apply(matrices: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """``matrices @ vectors`` row by row: (M, 3, 3) and (M, 3) to (M, 3)."""
+    return (
+        matrices[:, :, 0] * vectors[:, 0, None]
+        + matrices[:, :, 1] * vectors[:, 1, None]
+        + matrices[:, :, 2] * vectors[:, 2, None]
+    )
 
 
 class _LegCalls:
-    """The fast planner's kinematics calls for every leg at once.
+    """The fast planner's kinematics calls on points of all legs, stacked end to end.
 
-    Each method takes and returns per-leg lists of arrays. With a
-    :class:`~hexdyn.kinematics.LegSet` the legs' arrays are stacked and evaluated in one call;
-    otherwise (numeric legs) each leg is called on its own.
+    Each method takes points of any legs, (M, 3) with their leg indices ``leg`` (M,), and
+    returns (M, ...) in the same order. With a :class:`~hexdyn.kinematics.LegSet` the points
+    are evaluated in one call; otherwise (numeric legs) each leg is called on its own points,
+    in their order. The planner stacks its points so that each leg's points come in the order
+    the leg's own calls would take them, so an error names the same point.
+
+    Attributes:
+        kins: the legs' kinematics, in leg order.
+        legset: the legs as one set, or None.
+        rotation: (n_legs, 3, 3) leg-frame orientations in the body frame.
+        hip: (n_legs, 3) leg-frame origins in the body frame, m.
     """
 
     def __init__(self, kins: Sequence[LegKinematics], legset: LegSet | None) -> None:
         self.kins, self.legset = kins, legset
+        self.rotation = np.array([np.asarray(k.hip_rotation_body, dtype=float) for k in kins])
+        self.hip = np.array([np.asarray(k.hip_position_body, dtype=float) for k in kins])
 
-    def _stack(self, arrays: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        sizes = [len(x) for x in arrays]
-        leg = np.repeat(np.arange(len(arrays)), sizes)
-        return np.concatenate(arrays), leg, np.cumsum(sizes)[:-1]
+    def _each_leg(self, leg: np.ndarray) -> list[tuple[int, np.ndarray]]:
+        """``(i, rows)`` of every leg with points, rows in their order."""
+        order = np.argsort(leg, kind="stable")
+        cuts = np.cumsum(np.bincount(leg, minlength=len(self.kins)))
+        rows = np.split(order, cuts[:-1])
+        return [(i, r) for i, r in enumerate(rows) if r.size]
 
-    def ik(self, points: list[np.ndarray], branch: str, times: list[np.ndarray]) -> list:
-        if self.legset is None:
-            return [
-                kin.ik(p, branch, time_s=t)
-                for kin, p, t in zip(self.kins, points, times, strict=True)
-            ]
-        stacked, leg, cuts = self._stack(points)
-        q = self.legset.ik(stacked, leg, branch, time_s=np.concatenate(times))
-        return np.split(q, cuts)
+    def body_to_leg(self, p_body: np.ndarray, leg: np.ndarray) -> np.ndarray:
+        """Body-frame points (M, 3) to their legs' frames, m."""
+        return _rows_times(p_body - self.hip[leg], self.rotation[leg])
 
-    def inverse(self, q: list[np.ndarray], times: list[np.ndarray]) -> list:
-        """Inverse foot Jacobians, as :func:`~hexdyn.trajectory._legs.inverse_jacobians`."""
+    def rotate_to_leg(self, v_body: np.ndarray, leg: np.ndarray) -> np.ndarray:
+        """Body-frame vectors (M, 3) in their legs' axes (``v @ R``)."""
+        return _rows_times(v_body, self.rotation[leg])
+
+    def ik(
+        self, points: np.ndarray, leg: np.ndarray, branch: str, times: np.ndarray
+    ) -> np.ndarray:
+        """Joint angles (M, 3), rad, of leg-frame targets (M, 3) at times (M,) s."""
         if self.legset is not None:
-            stacked, leg, cuts = self._stack(q)
-            jac = self.legset.jacobian(stacked, leg)
+            return self.legset.ik(points, leg, branch, time_s=times)
+        out = np.empty((len(points), 3))
+        for i, rows in self._each_leg(leg):
+            out[rows] = self.kins[i].ik(points[rows], branch, time_s=times[rows])
+        return out
+
+    def inverse(self, q: np.ndarray, leg: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """Inverse foot Jacobians (M, 3, 3), as :func:`~hexdyn.trajectory._legs.inverse_jacobians`.
+
+        Args:
+            q: (M, 3) joint angles, rad.
+            leg: (M,) leg index of each point.
+            times: (M,) sample times named in an error, s.
+        """
+        if self.legset is not None:
+            jac = self.legset.jacobian(q, leg)
             inverse = _inverse_3x3(jac)
             with np.errstate(invalid="ignore", over="ignore"):
                 bound = np.sqrt(
                     np.sum(jac * jac, axis=(-2, -1)) * np.sum(inverse * inverse, axis=(-2, -1))
                 )
             if np.all(bound <= SINGULAR_CONDITION):
-                return np.split(inverse, cuts)
+                return inverse
         # a numeric leg, or a Jacobian to look at closely: leg by leg (raises as they do)
-        return [
-            inverse_jacobians(kin, x, t) for kin, x, t in zip(self.kins, q, times, strict=True)
-        ]
+        out = np.empty((len(q), 3, 3))
+        for i, rows in self._each_leg(leg):
+            out[rows] = inverse_jacobians(self.kins[i], q[rows], times[rows])
+        return out
 
-    def jdot(self, q: list[np.ndarray], qd: list[np.ndarray]) -> list:
-        if self.legset is None:
-            return [kin.jdot_qdot(x, y) for kin, x, y in zip(self.kins, q, qd, strict=True)]
-        stacked, leg, cuts = self._stack(q)
-        return np.split(self.legset.jdot_qdot(stacked, np.concatenate(qd), leg), cuts)
+    def jdot(self, q: np.ndarray, qd: np.ndarray, leg: np.ndarray) -> np.ndarray:
+        """``J'(q, qd) qd`` (M, 3), leg frames, m/s^2."""
+        if self.legset is not None:
+            return self.legset.jdot_qdot(q, qd, leg)
+        out = np.empty((len(q), 3))
+        for i, rows in self._each_leg(leg):
+            out[rows] = self.kins[i].jdot_qdot(q[rows], qd[rows])
+        return out
 
-    def fk_body(self, q: list[np.ndarray]) -> list:
-        if self.legset is None:
-            return [kin.fk_body(x) for kin, x in zip(self.kins, q, strict=True)]
-        stacked, leg, cuts = self._stack(q)
-        return np.split(self.legset.fk_body(stacked, leg), cuts)
+    def fk_body(self, q: np.ndarray, leg: np.ndarray) -> np.ndarray:
+        """Foot positions (M, 3) in the body frame, m."""
+        if self.legset is not None:
+            return self.legset.fk_body(q, leg)
+        out = np.empty((len(q), 3))
+        for i, rows in self._each_leg(leg):
+            out[rows] = self.kins[i].fk_body(q[rows])
+        return out
 
 
-def _apply(matrices: np.ndarray, vectors: np.ndarray) -> np.ndarray:
-    """``matrices @ vectors`` row by row: (N, 3, 3) and (N, 3) to (N, 3)."""
-    return np.einsum("nij,nj->ni", matrices, vectors)
+@dataclass(frozen=True, eq=False)
+class _SwingEnds:
+    """The ends of every sampled swing, legs end to end, leg frames.
+
+    Attributes:
+        p0: (S, 3) foot at lift-off, m.
+        p1: (S, 3) foot at touchdown, m.
+        v0: (S, 3) foot velocity at lift-off (minus the body's), m/s.
+        v1: (S, 3) foot velocity at touchdown, m/s.
+        times: (3 S,) lift-offs, middle instants and touchdowns, s.
+    """
+
+    p0: np.ndarray
+    p1: np.ndarray
+    v0: np.ndarray
+    v1: np.ndarray
+    times: np.ndarray
 
 
 def _plan_legs_fast(
@@ -650,231 +721,384 @@ def _plan_legs_fast(
     plan: GaitPlan,
     legset: LegSet | None = None,
 ) -> _LegPlans:
-    """Every leg's supports and swings together: a few vectorised kinematics calls per leg.
+    """Every leg's supports and swings together, the legs' samples stacked end to end.
 
-    Per leg: one inverse-kinematics call (support samples, or the paper mode's fit points,
-    and every swing's lift-off, middle and touchdown), one Jacobian call, and in exact mode one
-    ``jdot_qdot`` call; with a :class:`~hexdyn.kinematics.LegSet` (every leg a closed-form DH
-    leg) each of these is one call for all legs. The body is evaluated once for every extra
-    instant of every leg, and the swing quintics of all legs are solved and evaluated in one
-    call each.
+    One inverse-kinematics call (support samples, or the paper mode's fit points, and every
+    swing's lift-off, middle and touchdown; two calls when the support and swing branches
+    differ), one Jacobian call, in exact mode one ``jdot_qdot`` call, one forward-kinematics
+    call of the swing samples; with a :class:`~hexdyn.kinematics.LegSet` (every leg a
+    closed-form DH leg) each of these is one call for all legs, otherwise one per leg. The
+    body is evaluated once for every extra instant, and the swing quintics of all legs are
+    solved and evaluated in one call each.
     """
-    t, contact = schedule.t, schedule.contact
-    n, n_legs = contact.shape
+    t = schedule.t
+    n, n_legs = schedule.contact.shape
     support_time, swing_time = schedule.support_time, schedule.swing_time
     paper = plan.support_mode == "paper"
     swing_params = plan.swing
     t_mid = swing_params.middle_fraction * swing_time
     # the paper mode's fit instants after each touchdown, s
     fit_tau = np.linspace(0.0, support_time, int(plan.support_fit_points) if paper else 0)
-    phases = _all_leg_phases(schedule)
+    ph = _stacked_phases(schedule)
+    calls = _LegCalls(kins, legset)
+    n_phases, k = len(ph.touchdowns), ph.n_swings
+    lifts, touches = ph.lifts, ph.lifts + swing_time
 
     # the body at every extra instant: touchdowns, lift-offs and touchdowns of swings, fit
     # points; each on the line of the support phase it belongs to (a sway's)
-    extra, lines = [], []
-    for ph in phases:
-        extra += [ph.touchdowns, ph.lifts, ph.lifts + swing_time]
-        lines += [ph.touchdowns, ph.lifts - support_time, ph.lifts + swing_time]
-        if paper:
-            extra.append((ph.touchdowns[:, None] + fit_tau).ravel())
-            lines.append(np.repeat(ph.touchdowns, len(fit_tau)))
-    sizes = [len(x) for x in extra]
-    extra_times = np.concatenate(extra)
-    body_extra = body_motion.at(extra_times, line_time_s=np.concatenate(lines))
+    extra = [ph.touchdowns, lifts, touches]
+    lines = [ph.touchdowns, lifts - support_time, touches]
+    if paper:
+        extra.append((ph.touchdowns[:, None] + fit_tau).ravel())
+        lines.append(np.repeat(ph.touchdowns, len(fit_tau)))
+    body_extra = body_motion.at(np.concatenate(extra), line_time_s=np.concatenate(lines))
+    position_extra, velocity_extra = body_extra.position_world, body_extra.velocity_world
     # the footholds are placed from the un-swayed path
-    path_extra = body_extra if body_motion.sway is None else body_motion.path().at(extra_times)
-    offsets = np.cumsum([0, *sizes])
-    per_leg = 4 if paper else 3
-
-    def body_slice(k: int, field: str, of: BodyTrajectory = body_extra) -> np.ndarray:
-        return getattr(of, field)[offsets[k] : offsets[k + 1]]
-
-    feet = np.zeros((n, n_legs, 3))
-    q_jump = np.zeros(n_legs)
-    v_jump = np.zeros(n_legs)
-    residual = np.zeros(n_legs)
-    support_states: list[list[np.ndarray | None]] = []  # per leg: joints q, v, a in support
-    ends = []  # per leg: the support states the swings join (q, qd at lift-off and touchdown)
-    boundary = []  # per leg: the swing quintic's conditions
-    calls = _LegCalls(kins, legset)
-    # pass 1, per leg: the IK targets
-    prep = []
-    for i, (kin, ph) in enumerate(zip(kins, phases, strict=True)):
-        rotation = np.asarray(kin.hip_rotation_body, dtype=float)
-        foothold = body_slice(per_leg * i, "position_world", path_extra) + kin.leg_to_body(
-            touch_legs[i]
-        )
-        n_sampled = len(ph.touchdowns) - 2 * ph.n_swings
-        hold_before = foothold[n_sampled : n_sampled + ph.n_swings]
-        hold_after = foothold[n_sampled + ph.n_swings :]
-        at_lift = body_slice(per_leg * i + 1, "position_world")
-        at_touch = body_slice(per_leg * i + 2, "position_world")
-        v_lift = -body_slice(per_leg * i + 1, "velocity_world") @ rotation
-        v_touch = -body_slice(per_leg * i + 2, "velocity_world") @ rotation
-        p0 = kin.body_to_leg(hold_before - at_lift)
-        p1 = kin.body_to_leg(hold_after - at_touch)
-        t_sup = t[ph.sup]
-        lifts, touches = ph.lifts, ph.lifts + swing_time
-        swing_times = np.concatenate([lifts, lifts + t_mid, touches])
-        if paper:
-            # the paper mode's fit points of every support phase, then the swings' points
-            fit_body = body_slice(per_leg * i + 3, "position_world")
-            support_points = kin.body_to_leg(np.repeat(foothold, len(fit_tau), axis=0) - fit_body)
-            support_times = (ph.touchdowns[:, None] + fit_tau).ravel()
-        else:
-            support_points = kin.body_to_leg(foothold[ph.sup_phase] - body.position_world[ph.sup])
-            support_points = np.concatenate([support_points, p0, p1])
-            support_times = np.concatenate([t_sup, lifts, touches])
-        prep.append(
-            [rotation, foothold, n_sampled, v_lift, v_touch, p0, p1, t_sup, lifts, touches,
-             None, swing_times, support_points, support_times]
-        )
-    # the middle points of every swing of every leg, in one call
-    axes = [leg_axes(kin) for kin in kins]
-    counts = [ph.n_swings for ph in phases]
-    p_mids = np.split(
-        swing_middle_points(
-            np.concatenate([x[5] for x in prep]),
-            np.concatenate([x[6] for x in prep]),
-            step_height_m=swing_params.step_height_m,
-            lateral_offset_m=swing_params.lateral_offset_m,
-            up_leg=np.repeat([up for up, _ in axes], counts, axis=0),
-            outward_leg=np.repeat([outward for _, outward in axes], counts, axis=0),
-        ),
-        np.cumsum(counts)[:-1],
-    )
-    for x, p_mid in zip(prep, p_mids, strict=True):
-        x[10] = np.concatenate([x[5], p_mid, x[6]])  # the swings' IK targets
-    if plan.branch == swing_params.branch:
-        joints_all = calls.ik(
-            [np.concatenate([x[12], x[10]]) for x in prep],
-            plan.branch,
-            [np.concatenate([x[13], x[11]]) for x in prep],
-        )
-        q_supports = [q[: len(x[12])] for q, x in zip(joints_all, prep, strict=True)]
-        q_swings = [q[len(x[12]) :] for q, x in zip(joints_all, prep, strict=True)]
+    if body_motion.sway is None:
+        path_touchdowns = position_extra[:n_phases]
     else:
-        q_supports = calls.ik([x[12] for x in prep], plan.branch, [x[13] for x in prep])
-        q_swings = calls.ik([x[10] for x in prep], swing_params.branch, [x[11] for x in prep])
+        path_touchdowns = body_motion.path().at(ph.touchdowns).position_world
+    hold_body = np.array(
+        [kin.leg_to_body(touch) for kin, touch in zip(kins, touch_legs, strict=True)]
+    )
+    foothold = path_touchdowns + hold_body[ph.touchdown_leg]  # (P + 2 S, 3), world
+    p, lift_leg = ph.n_sampled, ph.lift_leg
+    ends = _SwingEnds(
+        p0=calls.body_to_leg(
+            foothold[p : p + k] - position_extra[n_phases : n_phases + k], lift_leg
+        ),
+        p1=calls.body_to_leg(
+            foothold[p + k :] - position_extra[n_phases + k : n_phases + 2 * k], lift_leg
+        ),
+        v0=calls.rotate_to_leg(-velocity_extra[n_phases : n_phases + k], lift_leg),
+        v1=calls.rotate_to_leg(-velocity_extra[n_phases + k : n_phases + 2 * k], lift_leg),
+        times=np.concatenate([lifts, lifts + t_mid, touches]),
+    )
+    p_mid = swing_middle_points(
+        ends.p0,
+        ends.p1,
+        step_height_m=swing_params.step_height_m,
+        lateral_offset_m=swing_params.lateral_offset_m,
+        up_leg=np.array([up for up, _ in (leg_axes(kin) for kin in kins)])[lift_leg],
+        outward_leg=np.array([out for _, out in (leg_axes(kin) for kin in kins)])[lift_leg],
+    )
+    if legset is not None and not paper:
+        compiled = _exact_legs_compiled(
+            ph, t, body, body_extra, foothold, ends, p_mid, plan, calls, (swing_time, t_mid)
+        )
+        if compiled is not None:
+            return compiled
+    swing_points = np.concatenate([ends.p0, p_mid, ends.p1])
+    swing_leg = np.concatenate([lift_leg, lift_leg, lift_leg])
 
-    # pass 2: inverse Jacobians where a foot velocity becomes joint velocities
+    # the support's IK targets: every support sample and the swings' ends, or the fit points
+    if paper:
+        support_leg = np.repeat(ph.touchdown_leg, len(fit_tau))
+        support_points = calls.body_to_leg(
+            np.repeat(foothold, len(fit_tau), axis=0) - position_extra[n_phases + 2 * k :],
+            support_leg,
+        )
+        support_times = (ph.touchdowns[:, None] + fit_tau).ravel()
+    else:
+        sup_leg, sup_sample = ph.sup_leg, ph.sup_sample
+        support_leg = np.concatenate([sup_leg, lift_leg, lift_leg])
+        support_points = np.concatenate(
+            [
+                calls.body_to_leg(
+                    foothold[ph.sup_phase] - body.position_world[sup_sample], sup_leg
+                ),
+                ends.p0,
+                ends.p1,
+            ]
+        )
+        support_times = np.concatenate([t[sup_sample], lifts, touches])
+    n_support = len(support_points)
+    if plan.branch == swing_params.branch:
+        joints = calls.ik(
+            np.concatenate([support_points, swing_points]),
+            np.concatenate([support_leg, swing_leg]),
+            plan.branch,
+            np.concatenate([support_times, ends.times]),
+        )
+        q_support, q_swing = joints[:n_support], joints[n_support:]
+    else:
+        q_support = calls.ik(support_points, support_leg, plan.branch, support_times)
+        q_swing = calls.ik(swing_points, swing_leg, swing_params.branch, ends.times)
+    q0, q_mid, q1 = q_swing[:k], q_swing[k : 2 * k], q_swing[2 * k :]
+
+    # inverse Jacobians where a foot velocity becomes joint velocities
     cartesian = swing_params.middle_velocity == "cartesian"
-    ats, whens = [], []
-    for ph, x, q_support, q_swing in zip(phases, prep, q_supports, q_swings, strict=True):
-        k = ph.n_swings
-        q0, q_mid, q1 = q_swing[:k], q_swing[k : 2 * k], q_swing[2 * k :]
-        lifts, touches = x[8], x[9]
-        at = [q0, q1, q_mid] if cartesian else [q0, q1]
-        when = [lifts, touches, lifts + t_mid] if cartesian else [lifts, touches]
-        if not paper:
-            at = [q_support, *at]
-            when = [x[13], *when]
-        ats.append(np.concatenate(at))
-        whens.append(np.concatenate(when))
-    inverses = calls.inverse(ats, whens)
-
-    # pass 3: joint velocities, the support's accelerations need J' qd
-    # per leg, without the paper's fit: support joints q, qd, inverse Jacobians, body rotation
-    jdot_at: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None] = []
-    for i, (kin, ph) in enumerate(zip(kins, phases, strict=True)):
-        (rotation, foothold, n_sampled, v_lift, v_touch, p0, p1, t_sup, lifts, touches,
-         *_) = prep[i]
-        q_support, q_swing, inverse = q_supports[i], q_swings[i], inverses[i]
-        n_support = len(q_support)
-        k = ph.n_swings
-        q0, q_mid, q1 = q_swing[:k], q_swing[k : 2 * k], q_swing[2 * k :]
-        inv_support = inverse[: 0 if paper else n_support]
-        inv_swing = inverse[0 if paper else n_support :]
-        qd0 = _apply(inv_swing[:k], v_lift)
-        qd1 = _apply(inv_swing[k : 2 * k], v_touch)
-        inv_mid = inv_swing[2 * k :]
-
-        def mid_joint_velocity(foot_velocity: np.ndarray, inv: np.ndarray = inv_mid) -> np.ndarray:
-            return _apply(inv, foot_velocity)
-
-        qd_mid = middle_joint_velocities(kin, swing_params, p1 - p0, swing_time, mid_joint_velocity)
-        boundary.append((q0, qd0, q_mid, qd_mid, q1, qd1))
-
-        if paper:
-            m = len(ph.touchdowns)
-            q_fit = q_support.reshape(m, len(fit_tau), 3)
-            fit = fit_polynomial(fit_tau, np.moveaxis(q_fit, 1, 0), int(plan.support_fit_degree))
-            if n_sampled:
-                residual[i] = float(np.max(np.abs(fit.residuals[:, :n_sampled])))
-            support = paired_poly_states(
-                fit.coeffs[ph.sup_phase], t_sup - ph.touchdowns[ph.sup_phase]
-            )
-            joints_q, joints_v, joints_a = support
-            before = paired_poly_states(
-                fit.coeffs[n_sampled : n_sampled + k], lifts - (lifts - support_time)
-            )
-            after = paired_poly_states(fit.coeffs[n_sampled + k :], np.zeros(k))
-            ends.append((before.position, before.velocity, after.position, after.velocity))
-            jdot_at.append(None)
-        else:
-            n_sup = len(ph.sup)
-            joints_q = q_support[:n_sup]
-            v_support = -body.velocity_world[ph.sup] @ rotation
-            joints_v = _apply(inv_support[:n_sup], v_support)
-            joints_a = None
-            # the support states at the swings' ends: the same points as q0 and q1, mapped
-            # with the support's IK branch
-            q_before = q_support[n_sup : n_sup + k]
-            q_after = q_support[n_sup + k :]
-            qd_before = _apply(inv_support[n_sup : n_sup + k], v_lift)
-            qd_after = _apply(inv_support[n_sup + k :], v_touch)
-            ends.append((q_before, qd_before, q_after, qd_after))
-            jdot_at.append((joints_q, joints_v, inv_support[:n_sup], rotation))
-        support_states.append([joints_q, joints_v, joints_a])
-        feet[ph.sup, i] = foothold[ph.sup_phase]
+    at, at_leg, when = [q0, q1], [lift_leg, lift_leg], [lifts, touches]
+    if cartesian:
+        at, at_leg, when = [*at, q_mid], [*at_leg, lift_leg], [*when, lifts + t_mid]
     if not paper:
-        at = [x for x in jdot_at if x is not None]  # every leg's, without the fit
-        bias = calls.jdot([x[0] for x in at], [x[1] for x in at])
-        for i, ph in enumerate(phases):
-            _, _, inv, rotation = at[i]
-            a_support = -body.acceleration_world[ph.sup] @ rotation
-            support_states[i][2] = _apply(inv, a_support - bias[i])
-    legs: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-    for i, ph in enumerate(phases):
-        held_q, held_v, held_a = support_states[i]
-        leg_q, leg_v, leg_a = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
-        leg_q[ph.sup], leg_v[ph.sup], leg_a[ph.sup] = held_q, held_v, held_a
-        legs.append((leg_q, leg_v, leg_a))
+        at, at_leg, when = [q_support, *at], [support_leg, *at_leg], [support_times, *when]
+    inverse = calls.inverse(np.concatenate(at), np.concatenate(at_leg), np.concatenate(when))
+    inv_swing = inverse[0 if paper else n_support :]
+    qd0 = _apply(inv_swing[:k], ends.v0)
+    qd1 = _apply(inv_swing[k : 2 * k], ends.v1)
 
-    # every swing of every leg: one quintic solve, one evaluation
-    swings = [np.concatenate(parts) for parts in zip(*boundary, strict=True)]
+    def mid_joint_velocity(foot_velocity: np.ndarray) -> np.ndarray:
+        return _apply(inv_swing[2 * k :], foot_velocity)
+
+    qd_mid = swing_middle_joint_velocities(
+        kins, lift_leg, swing_params, ends.p1 - ends.p0, swing_time, mid_joint_velocity
+    )
+
+    joints_q, joints_v, joints_a = np.zeros((3, n, n_legs, 3))
+    feet = np.zeros((n, n_legs, 3))
+    residual = np.zeros(n_legs)
+    sup_rows = (ph.sup_sample, ph.sup_leg)
+    feet[sup_rows] = foothold[ph.sup_phase]
+    if paper:
+        support, before, after = _fitted_supports(
+            ph, t, q_support, fit_tau, int(plan.support_fit_degree), support_time, residual
+        )
+        joints_q[sup_rows], joints_v[sup_rows], joints_a[sup_rows] = support
+        ends_q = np.concatenate([before.position, after.position])
+        ends_qd = np.concatenate([before.velocity, after.velocity])
+    else:
+        n_sup = len(ph.sup_leg)
+        inv_sup = inverse[:n_sup]
+        held_q = q_support[:n_sup]
+        v_support = calls.rotate_to_leg(-body.velocity_world[ph.sup_sample], ph.sup_leg)
+        held_v = _apply(inv_sup, v_support)
+        bias = calls.jdot(held_q, held_v, ph.sup_leg)
+        a_support = calls.rotate_to_leg(-body.acceleration_world[ph.sup_sample], ph.sup_leg)
+        joints_q[sup_rows], joints_v[sup_rows] = held_q, held_v
+        joints_a[sup_rows] = _apply(inv_sup, a_support - bias)
+        # the support states at the swings' ends: the same points as q0 and q1, mapped with
+        # the support's IK branch
+        ends_q = q_support[n_sup:]
+        ends_qd = np.concatenate(
+            [
+                _apply(inverse[n_sup : n_sup + k], ends.v0),
+                _apply(inverse[n_sup + k : n_sup + 2 * k], ends.v1),
+            ]
+        )
+
+    swings = (q0, qd0, q_mid, qd_mid, q1, qd1)
+    out = (joints_q, joints_v, joints_a, feet)
+    q_jump, v_jump = _swing_samples(
+        ph, t, body, calls, swing_time, t_mid, swings, ends_q, ends_qd, out
+    )
+    return joints_q, joints_v, joints_a, feet, q_jump, v_jump, residual
+
+
+def _swing_samples(
+    ph: _StackedPhases,
+    t: np.ndarray,
+    body: BodyTrajectory,
+    calls: _LegCalls,
+    swing_time: float,
+    t_mid: float,
+    swings: tuple[np.ndarray, ...],
+    ends_q: np.ndarray,
+    ends_qd: np.ndarray,
+    out: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every swing of every leg: one quintic solve, one evaluation, written into ``out``.
+
+    Args:
+        ph: the legs' phases.
+        t: (N,) sample times, s.
+        body: the body at the samples.
+        calls: the kinematics calls.
+        swing_time: swing duration, s.
+        t_mid: the middle instant after lift-off, s.
+        swings: ``(q0, qd0, q_mid, qd_mid, q1, qd1)``, (S, 3) each: the quintics' conditions
+            at lift-off, middle and touchdown, rad and rad/s.
+        ends_q: (2 S, 3) the support angles each swing joins: before, then after, rad.
+        ends_qd: (2 S, 3) their joint velocities, rad/s.
+        out: joints q, v, a and foot targets, (N, n_legs, 3) each, filled at the swing samples.
+
+    Returns:
+        Per leg the largest jump of q (rad) and of v (rad/s) where a swing joins its supports,
+        (n_legs,) each.
+    """
     q0, qd0, q_mid, qd_mid, q1, qd1 = swings
-    if len(q0):
-        coeffs = quintic_through(0.0, q0, qd0, t_mid, q_mid, qd_mid, swing_time, q1, qd1)
+    joints_q, joints_v, joints_a, feet = out
+    k, n_legs = ph.n_swings, feet.shape[1]
+    if k:
+        conditions = np.stack([q0, qd0, q_mid, qd_mid, q1, qd1], axis=-1)
+        coeffs = quintic_coefficients(0.0, t_mid, swing_time, conditions)
     else:  # no sample in swing
         coeffs = np.zeros((0, 3, 6))
-    first = np.cumsum([0] + [ph.n_swings for ph in phases])
-    which = np.concatenate([first[i] + ph.swing_of for i, ph in enumerate(phases)])
-    tau = np.concatenate([t[ph.swg] - ph.lifts[ph.swing_of] for ph in phases])
-    states = paired_poly_states(coeffs[which], np.clip(tau, 0.0, swing_time))
-    n_all = len(coeffs)
+    tau = np.clip(t[ph.swg_sample] - ph.lifts[ph.swing_of], 0.0, swing_time)
+    swg_rows = (ph.swg_sample, ph.swg_leg)
+    if calls.legset is not None:
+        from hexdyn._planner_kernel import swing_samples
+
+        q, qd, qdd, foot_body = swing_samples(
+            coeffs, ph.swing_of, tau, ph.swg_leg, calls.legset.table, calls.hip, calls.rotation
+        )
+    else:
+        states = paired_poly_states(coeffs[ph.swing_of], tau)
+        q, qd, qdd = states
+        foot_body = calls.fk_body(q, ph.swg_leg)
+    joints_q[swg_rows], joints_v[swg_rows], joints_a[swg_rows] = q, qd, qdd
+    feet[swg_rows] = body.position_world[ph.swg_sample] + foot_body
     joins = paired_poly_states(
         np.concatenate([coeffs, coeffs]),
-        np.concatenate([np.zeros(n_all), np.full(n_all, swing_time)]),
+        np.concatenate([np.zeros(k), np.full(k, swing_time)]),
     )
-    bounds = np.cumsum([0] + [len(ph.swg) for ph in phases])
-    swing_feet = calls.fk_body(
-        [states.position[bounds[i] : bounds[i + 1]] for i in range(len(phases))]
+    q_jump = np.zeros(n_legs)
+    v_jump = np.zeros(n_legs)
+    join_leg = np.concatenate([ph.lift_leg, ph.lift_leg])
+    np.maximum.at(q_jump, join_leg, np.max(np.abs(joins.position - ends_q), axis=1))
+    np.maximum.at(v_jump, join_leg, np.max(np.abs(joins.velocity - ends_qd), axis=1))
+    return q_jump, v_jump
+
+
+def _exact_legs_compiled(
+    ph: _StackedPhases,
+    t: np.ndarray,
+    body: BodyTrajectory,
+    body_extra: BodyTrajectory,
+    foothold: np.ndarray,
+    ends: _SwingEnds,
+    p_mid: np.ndarray,
+    plan: GaitPlan,
+    calls: _LegCalls,
+    times: tuple[float, float],
+) -> _LegPlans | None:
+    """The exact mode's legs through the compiled loops of :mod:`hexdyn._planner_kernel`.
+
+    For closed-form legs (``calls.legset``): the support samples and the support states at
+    the swings' ends, each point's IK, inverse Jacobian, joint velocity and acceleration in
+    one pass; then the swings' lift-off, touchdown and middle joints in another.
+
+    Args:
+        ph: the legs' phases.
+        t: (N,) sample times, s.
+        body: the body at the samples.
+        body_extra: the body at the touchdowns (P + 2 S), lift-offs (S) and swing touchdowns
+            (S), in that order.
+        foothold: (P + 2 S, 3) the footholds of the support phases, world, m.
+        ends: the swings' ends, leg frames.
+        p_mid: (S, 3) the swings' middle points, leg frames, m.
+        plan: the walking options.
+        calls: the kinematics calls (with a leg set).
+        times: ``(swing_time, t_mid)``: the swing duration and its middle instant, s.
+
+    Returns:
+        The plans, or None where some point needs the NumPy planner (it raises the error, or
+        looks closely at a Jacobian).
+    """
+    from hexdyn._planner_kernel import OK, support_points
+
+    legset = calls.legset
+    assert legset is not None
+    swing_time, t_mid = times
+    n, n_legs = len(t), len(calls.kins)
+    k, p, n_phases = ph.n_swings, ph.n_sampled, len(ph.touchdowns)
+    at_lift = slice(n_phases, n_phases + k)
+    at_touch = slice(n_phases + k, n_phases + 2 * k)
+    limits = (legset.table, legset.sign, legset.lower, legset.upper)
+    # the support samples, then the support states at the swings' ends
+    q, _, qd, qdd, flag = support_points(
+        np.concatenate(
+            [
+                foothold[ph.sup_phase] - body.position_world[ph.sup_sample],
+                foothold[p : p + k] - body_extra.position_world[at_lift],
+                foothold[p + k :] - body_extra.position_world[at_touch],
+            ]
+        ),
+        np.concatenate(
+            [
+                body.velocity_world[ph.sup_sample],
+                body_extra.velocity_world[at_lift],
+                body_extra.velocity_world[at_touch],
+            ]
+        ),
+        np.concatenate([body.acceleration_world[ph.sup_sample], np.zeros((2 * k, 3))]),
+        np.concatenate([ph.sup_leg, ph.lift_leg, ph.lift_leg]),
+        True,
+        1.0 if plan.branch == "knee_up" else -1.0,
+        SINGULAR_CONDITION,
+        *limits,
+        calls.hip,
+        calls.rotation,
     )
-    for i, ph in enumerate(phases):
-        rows = slice(bounds[i], bounds[i + 1])
-        leg_q, leg_v, leg_a = legs[i]
-        leg_q[ph.swg], leg_v[ph.swg], leg_a[ph.swg] = (
-            states.position[rows],
-            states.velocity[rows],
-            states.acceleration[rows],
-        )
-        feet[ph.swg, i] = body.position_world[ph.swg] + swing_feet[i]
-        if ph.n_swings:
-            mine = np.r_[first[i] : first[i + 1], n_all + first[i] : n_all + first[i + 1]]
-            q_before, qd_before, q_after, qd_after = ends[i]
-            jumps_q = np.abs(joins.position[mine] - np.concatenate([q_before, q_after]))
-            jumps_v = np.abs(joins.velocity[mine] - np.concatenate([qd_before, qd_after]))
-            q_jump[i] = float(jumps_q.max())
-            v_jump[i] = float(jumps_v.max())
-    return legs, feet, q_jump, v_jump, residual
+    if np.any(flag != OK):
+        return None
+    # the swings' lift-off, touchdown and middle joints; the points are in the leg frames
+    lift_leg = ph.lift_leg
+    q_sw, inv_sw, qd_sw, _, flag = support_points(
+        np.concatenate([ends.p0, ends.p1, p_mid]),
+        -np.concatenate([ends.v0, ends.v1, np.zeros((k, 3))]),
+        np.zeros((3 * k, 3)),
+        np.concatenate([lift_leg, lift_leg, lift_leg]),
+        False,
+        1.0 if plan.swing.branch == "knee_up" else -1.0,
+        SINGULAR_CONDITION,
+        *limits,
+        np.zeros((n_legs, 3)),
+        np.ascontiguousarray(np.broadcast_to(np.eye(3), (n_legs, 3, 3))),
+    )
+    if np.any(flag != OK):
+        return None
+
+    def mid_joint_velocity(foot_velocity: np.ndarray) -> np.ndarray:
+        return _apply(inv_sw[2 * k :], foot_velocity)
+
+    qd_mid = swing_middle_joint_velocities(
+        calls.kins, lift_leg, plan.swing, ends.p1 - ends.p0, swing_time, mid_joint_velocity
+    )
+    joints_q, joints_v, joints_a = np.zeros((3, n, n_legs, 3))
+    feet = np.zeros((n, n_legs, 3))
+    n_sup = len(ph.sup_leg)
+    sup_rows = (ph.sup_sample, ph.sup_leg)
+    joints_q[sup_rows], joints_v[sup_rows], joints_a[sup_rows] = (
+        q[:n_sup],
+        qd[:n_sup],
+        qdd[:n_sup],
+    )
+    feet[sup_rows] = foothold[ph.sup_phase]
+    swings = (q_sw[:k], qd_sw[:k], q_sw[2 * k :], qd_mid, q_sw[k : 2 * k], qd_sw[k : 2 * k])
+    q_jump, v_jump = _swing_samples(
+        ph, t, body, calls, swing_time, t_mid, swings, q[n_sup:], qd[n_sup:],
+        (joints_q, joints_v, joints_a, feet),
+    )
+    return joints_q, joints_v, joints_a, feet, q_jump, v_jump, np.zeros(n_legs)
+
+
+def _fitted_supports(
+    ph: _StackedPhases,
+    t: np.ndarray,
+    q_fit_points: np.ndarray,
+    fit_tau: np.ndarray,
+    degree: int,
+    support_time: float,
+    residual: np.ndarray,
+) -> tuple[PolynomialSamples, PolynomialSamples, PolynomialSamples]:
+    """The paper mode's support states of every leg from its fitted polynomials.
+
+    Args:
+        ph: the legs' phases.
+        t: (N,) sample times, s.
+        q_fit_points: (P + 2 S) * F joint angles at the fit points, rad: F per support phase.
+        fit_tau: (F,) the fit instants after each touchdown, s.
+        degree: the polynomial's degree.
+        support_time: support duration, s.
+        residual: (n_legs,) set to each leg's largest fit residual over its sampled phases, rad.
+
+    Returns:
+        The states (q, qd, qdd) at the support samples, (n_sup, 3) each; those at the end of
+        the support before each swing and at the start of the one after, (S, 3) each.
+    """
+    n_phases, n_fit = len(ph.touchdowns), len(fit_tau)
+    q_fit = q_fit_points.reshape(n_phases, n_fit, 3)
+    fit = fit_polynomial(fit_tau, np.moveaxis(q_fit, 1, 0), degree)
+    p, k = ph.n_sampled, ph.n_swings
+    if p:
+        worst = np.max(np.abs(fit.residuals[:, :p]), axis=(0, 2))
+        np.maximum.at(residual, ph.touchdown_leg[:p], worst)
+    support = paired_poly_states(
+        fit.coeffs[ph.sup_phase], t[ph.sup_sample] - ph.touchdowns[ph.sup_phase]
+    )
+    before = paired_poly_states(
+        fit.coeffs[p : p + k], ph.lifts - (ph.lifts - support_time)
+    )
+    after = paired_poly_states(fit.coeffs[p + k :], np.zeros(k))
+    return support, before, after

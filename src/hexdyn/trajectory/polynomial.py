@@ -219,6 +219,24 @@ def quintic_through(
     except ValueError as exc:
         shapes = ", ".join(f"{n} {v.shape}" for n, v in zip(names, values, strict=True))
         raise InputError(f"boundary values do not broadcast: {shapes}") from exc
+    return quintic_coefficients(t0, tm, t1, stacked)
+
+
+def quintic_coefficients(
+    t0_s: float, tm_s: float, t1_s: float, conditions: np.ndarray
+) -> np.ndarray:
+    """The quintics of :func:`quintic_through` from their stacked conditions, unchecked.
+
+    Args:
+        t0_s: start time, s.
+        tm_s: middle time, s, with ``t0_s < tm_s < t1_s``.
+        t1_s: end time, s.
+        conditions: ``(..., 6)`` finite ``(q0, v0, qm, vm, q1, v1)`` per quintic.
+
+    Returns:
+        ``(..., 6)`` coefficients, lowest power first, in powers of the absolute time ``t``.
+    """
+    t0, tm, t1, stacked = t0_s, tm_s, t1_s, conditions
     h = t1 - t0
     sm = (tm - t0) / h
     # Conditions in s = (t - t0) / h: values as given, slopes dq/ds = h dq/dt.
@@ -287,5 +305,6 @@ __all__ = [
     "poly_states",
     "polyder",
     "polyval",
+    "quintic_coefficients",
     "quintic_through",
 ]

@@ -283,11 +283,40 @@ def middle_joint_velocities(
         foot_to_joint: maps ``(n, 3)`` foot velocities at the middle points (m/s) to joint
             velocities (the inverse Jacobians there); used by the ``"cartesian"`` rule.
     """
+    legs = np.zeros(np.shape(stroke_leg)[0], dtype=np.intp)
+    return swing_middle_joint_velocities(
+        (kin,), legs, params, stroke_leg, duration_s, foot_to_joint
+    )
+
+
+def swing_middle_joint_velocities(
+    kins: Sequence[LegKinematics],
+    leg: np.ndarray,
+    params: SwingParams,
+    stroke_leg: np.ndarray,
+    duration_s: float,
+    foot_to_joint: Callable[[np.ndarray], np.ndarray],
+) -> np.ndarray:
+    """The joint velocities at the middle of many swings of several legs, rad/s, ``(n, 3)``.
+
+    As :func:`middle_joint_velocities`, swing ``j`` being one of leg ``kins[leg[j]]``.
+
+    Args:
+        kins: the legs' kinematics.
+        leg: ``(n,)`` index into ``kins`` of each swing's leg.
+        params: the swing's shape.
+        stroke_leg: ``(n, 3)`` touchdown minus lift-off foot positions, each in its leg's
+            frame, m.
+        duration_s: the swing time, s, > 0.
+        foot_to_joint: maps ``(n, 3)`` foot velocities at the middle points (m/s) to joint
+            velocities (the inverse Jacobians there); used by the ``"cartesian"`` rule.
+    """
     rule = params.middle_velocity
     shape = np.shape(stroke_leg)
     if rule == "paper":
         scale = PAPER_SWING_TIME_S / duration_s
-        velocity = mirror_sign(kin) * PAPER_MIDDLE_VELOCITY_RAD_S * scale
+        mirror = np.array([mirror_sign(kin) for kin in kins])[leg]
+        velocity = mirror[:, None] * PAPER_MIDDLE_VELOCITY_RAD_S * scale
         return np.broadcast_to(velocity, shape).copy()
     if rule == "cartesian":
         return foot_to_joint(MIN_JERK_PEAK_RATIO * np.asarray(stroke_leg) / duration_s)
@@ -507,6 +536,7 @@ __all__ = [
     "middle_joint_velocities",
     "plan_swing",
     "plan_swing_cartesian",
+    "swing_middle_joint_velocities",
     "swing_middle_point",
     "swing_middle_points",
 ]
