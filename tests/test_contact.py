@@ -517,3 +517,23 @@ def test_normals_and_problem_errors():
     with pytest.raises(InfeasibleContact, match="cannot balance"):
         _, A_bad, w_bad = tripod_problem(0.0, com=(0.5, 0.0, 0.0))
         contact.solve_force_qp(contact.build_force_qp(A_bad, w_bad, mu=0.5), strict=True)
+
+
+# --------------------------------------------------------------------------- compiled solve
+def test_gram_solve_equals_numpy_and_flags_what_it_cannot_factor():
+    from hexdyn.force_kernel import gram_solve
+
+    rng = np.random.default_rng(7)
+    A = rng.normal(size=(50, 6, 9))
+    A[:5, :, 3:] = 0.0  # rank 3: A A^T is singular
+    w = rng.normal(size=(50, 6))
+    x, factored = gram_solve(A, w, 0.0)
+    assert not factored[:5].any() and factored[5:].all()
+    gram = A[5:] @ np.swapaxes(A[5:], -1, -2)
+    expected = (np.swapaxes(A[5:], -1, -2) @ np.linalg.solve(gram, w[5:, :, None]))[..., 0]
+    np.testing.assert_allclose(x[5:], expected, rtol=1e-10, atol=1e-12)
+    # regularized: every sample factors, and the optimality condition holds
+    x, factored = gram_solve(A, w, 1e-3)
+    assert factored.all()
+    lam = np.linalg.solve(A @ np.swapaxes(A, -1, -2) + 1e-3 * np.eye(6), w[..., None])
+    np.testing.assert_allclose(x, (np.swapaxes(A, -1, -2) @ lam)[..., 0], rtol=1e-10, atol=1e-12)

@@ -593,10 +593,21 @@ def regularized_forces(A: Any, w: Any, regularization: float) -> np.ndarray:
 
 
 def _regularized_solve(A: np.ndarray, w: np.ndarray, regularization: float) -> np.ndarray:
-    """``A^T (A A^T + reg I)^-1 w`` batched: (N, 3k)."""
-    M = A @ np.swapaxes(A, -1, -2) + regularization * np.eye(6)
-    lam = np.linalg.solve(M, w[..., None])
-    return (np.swapaxes(A, -1, -2) @ lam)[..., 0]
+    """``A^T (A A^T + reg I)^-1 w`` batched: (N, 3k), factored in compiled code.
+
+    ``A A^T + reg I`` is positive definite (reg > 0): Cholesky, sample by sample
+    (:func:`hexdyn.force_kernel.gram_solve`); LU for any sample whose factorisation fails
+    to rounding.
+    """
+    from hexdyn.force_kernel import gram_solve
+
+    x, factored = gram_solve(A, w, regularization)
+    if not np.all(factored):
+        bad = np.flatnonzero(~factored)
+        M = A[bad] @ np.swapaxes(A[bad], -1, -2) + regularization * np.eye(A.shape[-2])
+        lam = np.linalg.solve(M, w[bad][..., None])
+        x[bad] = (np.swapaxes(A[bad], -1, -2) @ lam)[..., 0]
+    return x
 
 
 # --------------------------------------------------------------------------------------------
