@@ -352,7 +352,9 @@ class GaitPattern:
 
     def support_intervals(self, cycle_time_s: float) -> np.ndarray:
         """``(n_legs, 2)`` ``[touchdown_s, lift_off_s]`` per leg; see :meth:`support_interval`."""
-        return np.array([self.support_interval(i, cycle_time_s) for i in range(self.n_legs)])
+        period = _check_cycle_time(cycle_time_s)
+        start = np.array(self.touchdown_phases, dtype=float) * period
+        return np.stack([start, start + self.duty_factor * period], axis=1)
 
     def support_phases(self, cycle_time_s: float) -> tuple[SupportPhase, ...]:
         """The cycle ``[0, T)`` cut into intervals with a constant set of supporting legs.

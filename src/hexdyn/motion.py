@@ -16,7 +16,7 @@ moment about that line and the two feet can balance the body.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,6 +33,7 @@ from hexdyn.trajectory import (
     BodyTrajectory,
     PolynomialSamples,
     SupportTrajectory,
+    SwingParams,
     body_profile_for_gait,
     fit_polynomial,
     paired_poly_states,
@@ -46,6 +47,7 @@ from hexdyn.trajectory._legs import (
     _inverse_3x3,
     inverse_jacobians,
     leg_axes,
+    mirror_sign,
 )
 from hexdyn.trajectory.body import DiagonalSway
 from hexdyn.trajectory.polynomial import quintic_coefficients
@@ -235,9 +237,12 @@ def plan_motion(
             kins, touch_legs, schedule, body_motion, body, plan
         )
     else:
-        legset = leg_set(robot) if kinematics is None else LegSet.of(tuple(kins))
+        if kinematics is None:  # the robot's own legs: their calls are kept per robot
+            calls = per_robot(robot, "leg_calls", lambda: _LegCalls(kins, leg_set(robot)))
+        else:
+            calls = _LegCalls(kins, LegSet.of(tuple(kins)))
         joints_q, joints_v, joints_a, feet, q_jump, v_jump, residual = _plan_legs_fast(
-            kins, touch_legs, schedule, body_motion, body, plan, legset
+            touch_legs, schedule, body_motion, body, plan, calls
         )
     idx_q = [i for kin in kins for i in kin.leg.idx_q]
     idx_v = [i for kin in kins for i in kin.leg.idx_v]
@@ -308,6 +313,9 @@ def _support_sway(
         return None
     period = plan.cycle_time_s
     support_time = pattern.support_duration_s(period)
+    if plan.sway == "auto" and abs(pattern.n_legs * support_time / period - 2.0) > 1e-9:
+        # on average other than two feet in support, so some phase has another number
+        return None
     phases = [(p.start_s, p.end_s, p.support_legs) for p in pattern.support_phases(period)]
     if len(phases) > 1 and phases[0][2] == phases[-1][2]:  # one phase across the cycle's start
         last = phases.pop()
@@ -613,17 +621,51 @@ class _LegCalls:
     in their order. The planner stacks its points so that each leg's points come in the order
     the leg's own calls would take them, so an error names the same point.
 
+    Derived from the legs only (kept per robot for its own leg kinematics).
+
     Attributes:
         kins: the legs' kinematics, in leg order.
         legset: the legs as one set, or None.
         rotation: (n_legs, 3, 3) leg-frame orientations in the body frame.
         hip: (n_legs, 3) leg-frame origins in the body frame, m.
+        up: (n_legs, 3) the body's up axis in each leg's frame (:func:`leg_axes`).
+        outward: (n_legs, 3) each leg's outward axis in its frame (:func:`leg_axes`).
     """
 
     def __init__(self, kins: Sequence[LegKinematics], legset: LegSet | None) -> None:
         self.kins, self.legset = kins, legset
         self.rotation = np.array([np.asarray(k.hip_rotation_body, dtype=float) for k in kins])
         self.hip = np.array([np.asarray(k.hip_position_body, dtype=float) for k in kins])
+        axes = [leg_axes(kin) for kin in kins]
+        self.up = np.array([up for up, _ in axes])
+        self.outward = np.array([out for _, out in axes])
+        #: (n_legs, 3, 3) identity rotations: points already in their legs' frames
+        self.leg_frame_axes = np.ascontiguousarray(np.broadcast_to(np.eye(3), (len(kins), 3, 3)))
+        self._mirror: np.ndarray | None = None  # the legs' mirror signs, once asked for
+
+    def middle_joint_velocities(
+        self,
+        params: SwingParams,
+        stroke_leg: np.ndarray,
+        duration_s: float,
+        leg: np.ndarray,
+        foot_to_joint: Callable[[np.ndarray], np.ndarray],
+    ) -> np.ndarray:
+        """The swings' middle joint velocities (S, 3), rad/s, as ``swing_middle_joint_velocities``.
+
+        Args:
+            params: the swing's shape.
+            stroke_leg: (S, 3) touchdown minus lift-off feet, each in its leg's frame, m.
+            duration_s: the swing time, s.
+            leg: (S,) leg index of each swing.
+            foot_to_joint: maps (S, 3) foot velocities at the middle points, m/s, to joint
+                velocities.
+        """
+        if params.middle_velocity == "paper" and self._mirror is None:
+            self._mirror = np.array([mirror_sign(kin) for kin in self.kins])
+        return swing_middle_joint_velocities(
+            self.kins, leg, params, stroke_leg, duration_s, foot_to_joint, mirror=self._mirror
+        )
 
     def _each_leg(self, leg: np.ndarray) -> list[tuple[int, np.ndarray]]:
         """``(i, rows)`` of every leg with points, rows in their order."""
@@ -713,13 +755,12 @@ class _SwingEnds:
 
 
 def _plan_legs_fast(
-    kins: Sequence[LegKinematics],
     touch_legs: Sequence[np.ndarray],
     schedule: _Schedule,
     body_motion: BodyMotion,
     body: BodyTrajectory,
     plan: GaitPlan,
-    legset: LegSet | None = None,
+    calls: _LegCalls,
 ) -> _LegPlans:
     """Every leg's supports and swings together, the legs' samples stacked end to end.
 
@@ -740,7 +781,7 @@ def _plan_legs_fast(
     # the paper mode's fit instants after each touchdown, s
     fit_tau = np.linspace(0.0, support_time, int(plan.support_fit_points) if paper else 0)
     ph = _stacked_phases(schedule)
-    calls = _LegCalls(kins, legset)
+    kins, legset = calls.kins, calls.legset
     n_phases, k = len(ph.touchdowns), ph.n_swings
     lifts, touches = ph.lifts, ph.lifts + swing_time
 
@@ -779,8 +820,8 @@ def _plan_legs_fast(
         ends.p1,
         step_height_m=swing_params.step_height_m,
         lateral_offset_m=swing_params.lateral_offset_m,
-        up_leg=np.array([up for up, _ in (leg_axes(kin) for kin in kins)])[lift_leg],
-        outward_leg=np.array([out for _, out in (leg_axes(kin) for kin in kins)])[lift_leg],
+        up_leg=calls.up[lift_leg],
+        outward_leg=calls.outward[lift_leg],
     )
     if legset is not None and not paper:
         compiled = _exact_legs_compiled(
@@ -841,8 +882,8 @@ def _plan_legs_fast(
     def mid_joint_velocity(foot_velocity: np.ndarray) -> np.ndarray:
         return _apply(inv_swing[2 * k :], foot_velocity)
 
-    qd_mid = swing_middle_joint_velocities(
-        kins, lift_leg, swing_params, ends.p1 - ends.p0, swing_time, mid_joint_velocity
+    qd_mid = calls.middle_joint_velocities(
+        swing_params, ends.p1 - ends.p0, swing_time, lift_leg, mid_joint_velocity
     )
 
     joints_q, joints_v, joints_a = np.zeros((3, n, n_legs, 3))
@@ -919,6 +960,16 @@ def _swing_samples(
     q0, qd0, q_mid, qd_mid, q1, qd1 = swings
     joints_q, joints_v, joints_a, feet = out
     k, n_legs = ph.n_swings, feet.shape[1]
+    if calls.legset is not None:
+        from hexdyn._planner_kernel import quintics, swing_joins, swing_samples
+
+        coeffs = quintics((q0, qd0, q_mid, qd_mid, q1, qd1), t_mid, swing_time)
+        model = (calls.legset.table, calls.hip, calls.rotation)
+        swing_samples(
+            coeffs, ph.swing_of, ph.lifts, t, ph.swg_sample, ph.swg_leg, swing_time, model,
+            body.position_world, out,
+        )
+        return swing_joins(coeffs, ph.lift_leg, swing_time, (ends_q, ends_qd), n_legs)
     if k:
         conditions = np.stack([q0, qd0, q_mid, qd_mid, q1, qd1], axis=-1)
         coeffs = quintic_coefficients(0.0, t_mid, swing_time, conditions)
@@ -926,16 +977,8 @@ def _swing_samples(
         coeffs = np.zeros((0, 3, 6))
     tau = np.clip(t[ph.swg_sample] - ph.lifts[ph.swing_of], 0.0, swing_time)
     swg_rows = (ph.swg_sample, ph.swg_leg)
-    if calls.legset is not None:
-        from hexdyn._planner_kernel import swing_samples
-
-        q, qd, qdd, foot_body = swing_samples(
-            coeffs, ph.swing_of, tau, ph.swg_leg, calls.legset.table, calls.hip, calls.rotation
-        )
-    else:
-        states = paired_poly_states(coeffs[ph.swing_of], tau)
-        q, qd, qdd = states
-        foot_body = calls.fk_body(q, ph.swg_leg)
+    q, qd, qdd = paired_poly_states(coeffs[ph.swing_of], tau)
+    foot_body = calls.fk_body(q, ph.swg_leg)
     joints_q[swg_rows], joints_v[swg_rows], joints_a[swg_rows] = q, qd, qdd
     feet[swg_rows] = body.position_world[ph.swg_sample] + foot_body
     joins = paired_poly_states(
@@ -964,9 +1007,10 @@ def _exact_legs_compiled(
 ) -> _LegPlans | None:
     """The exact mode's legs through the compiled loops of :mod:`hexdyn._planner_kernel`.
 
-    For closed-form legs (``calls.legset``): the support samples and the support states at
-    the swings' ends, each point's IK, inverse Jacobian, joint velocity and acceleration in
-    one pass; then the swings' lift-off, touchdown and middle joints in another.
+    For closed-form legs (``calls.legset``): each support sample's IK, inverse Jacobian,
+    joint velocity and acceleration in one pass, written into the plan's arrays; the support
+    states at the swings' ends in another; then the swings' lift-off, touchdown and middle
+    joints.
 
     Args:
         ph: the legs' phases.
@@ -985,80 +1029,62 @@ def _exact_legs_compiled(
         The plans, or None where some point needs the NumPy planner (it raises the error, or
         looks closely at a Jacobian).
     """
-    from hexdyn._planner_kernel import OK, support_points
+    from hexdyn._planner_kernel import held_feet
 
     legset = calls.legset
     assert legset is not None
     swing_time, t_mid = times
     n, n_legs = len(t), len(calls.kins)
     k, p, n_phases = ph.n_swings, ph.n_sampled, len(ph.touchdowns)
-    at_lift = slice(n_phases, n_phases + k)
-    at_touch = slice(n_phases + k, n_phases + 2 * k)
-    limits = (legset.table, legset.sign, legset.lower, legset.upper)
-    # the support samples, then the support states at the swings' ends
-    q, _, qd, qdd, flag = support_points(
-        np.concatenate(
-            [
-                foothold[ph.sup_phase] - body.position_world[ph.sup_sample],
-                foothold[p : p + k] - body_extra.position_world[at_lift],
-                foothold[p + k :] - body_extra.position_world[at_touch],
-            ]
-        ),
-        np.concatenate(
-            [
-                body.velocity_world[ph.sup_sample],
-                body_extra.velocity_world[at_lift],
-                body_extra.velocity_world[at_touch],
-            ]
-        ),
-        np.concatenate([body.acceleration_world[ph.sup_sample], np.zeros((2 * k, 3))]),
-        np.concatenate([ph.sup_leg, ph.lift_leg, ph.lift_leg]),
-        True,
-        1.0 if plan.branch == "knee_up" else -1.0,
-        SINGULAR_CONDITION,
-        *limits,
-        calls.hip,
-        calls.rotation,
+    model = (legset.table, legset.sign, legset.lower, legset.upper, calls.hip, calls.rotation)
+    support = (1.0 if plan.branch == "knee_up" else -1.0, SINGULAR_CONDITION)
+    joints_q, joints_v, joints_a, feet = np.zeros((4, n, n_legs, 3))
+    rows = ph.sup_sample * n_legs + ph.sup_leg  # into the (N n_legs, 3) views
+    no_rows, no_inverse = np.zeros((0, 3)), np.zeros((0, 3, 3))
+    q_flat, v_flat, a_flat, feet_flat = (
+        x.reshape(n * n_legs, 3) for x in (joints_q, joints_v, joints_a, feet)
     )
-    if np.any(flag != OK):
+    held = (body.position_world, body.velocity_world, body.acceleration_world)
+    if not held_feet(
+        foothold, ph.sup_phase, ph.sup_sample, held, ph.sup_leg, rows, True, support, model,
+        (q_flat, v_flat, a_flat, feet_flat, no_inverse),
+    ):
+        return None
+    # the support states at the swings' ends: before each lift-off, after each touchdown
+    two_legs = np.concatenate([ph.lift_leg, ph.lift_leg])
+    end_q, end_qd = np.zeros((2, 2 * k, 3))
+    at_ends = np.arange(2 * k)
+    held = (body_extra.position_world, body_extra.velocity_world, no_rows)
+    if not held_feet(
+        foothold[p:], at_ends, at_ends + n_phases, held, two_legs, at_ends, False, support,
+        model, (end_q, end_qd, no_rows, no_rows, no_inverse),
+    ):
         return None
     # the swings' lift-off, touchdown and middle joints; the points are in the leg frames
-    lift_leg = ph.lift_leg
-    q_sw, inv_sw, qd_sw, _, flag = support_points(
-        np.concatenate([ends.p0, ends.p1, p_mid]),
-        -np.concatenate([ends.v0, ends.v1, np.zeros((k, 3))]),
-        np.zeros((3 * k, 3)),
-        np.concatenate([lift_leg, lift_leg, lift_leg]),
-        False,
-        1.0 if plan.swing.branch == "knee_up" else -1.0,
-        SINGULAR_CONDITION,
-        *limits,
-        np.zeros((n_legs, 3)),
-        np.ascontiguousarray(np.broadcast_to(np.eye(3), (n_legs, 3, 3))),
-    )
-    if np.any(flag != OK):
+    leg_frames = (*model[:4], np.zeros((n_legs, 3)), calls.leg_frame_axes)
+    swing_branch = (1.0 if plan.swing.branch == "knee_up" else -1.0, SINGULAR_CONDITION)
+    q_sw, qd_sw = np.zeros((2, 3 * k, 3))
+    inv_sw = np.zeros((3 * k, 3, 3))
+    at_swing = np.arange(3 * k)
+    v_sw = np.concatenate([ends.v0, ends.v1, np.zeros((k, 3))])
+    held = (np.zeros((3 * k, 3)), -v_sw, no_rows)  # the foot moves at minus the "body's"
+    if not held_feet(
+        np.concatenate([ends.p0, ends.p1, p_mid]), at_swing, at_swing, held,
+        np.concatenate([two_legs, ph.lift_leg]), at_swing, False, swing_branch, leg_frames,
+        (q_sw, qd_sw, no_rows, no_rows, inv_sw),
+    ):
         return None
 
     def mid_joint_velocity(foot_velocity: np.ndarray) -> np.ndarray:
         return _apply(inv_sw[2 * k :], foot_velocity)
 
-    qd_mid = swing_middle_joint_velocities(
-        calls.kins, lift_leg, plan.swing, ends.p1 - ends.p0, swing_time, mid_joint_velocity
+    qd_mid = calls.middle_joint_velocities(
+        plan.swing, ends.p1 - ends.p0, swing_time, ph.lift_leg, mid_joint_velocity
     )
-    joints_q, joints_v, joints_a = np.zeros((3, n, n_legs, 3))
-    feet = np.zeros((n, n_legs, 3))
-    n_sup = len(ph.sup_leg)
-    sup_rows = (ph.sup_sample, ph.sup_leg)
-    joints_q[sup_rows], joints_v[sup_rows], joints_a[sup_rows] = (
-        q[:n_sup],
-        qd[:n_sup],
-        qdd[:n_sup],
-    )
-    feet[sup_rows] = foothold[ph.sup_phase]
     swings = (q_sw[:k], qd_sw[:k], q_sw[2 * k :], qd_mid, q_sw[k : 2 * k], qd_sw[k : 2 * k])
+    out = (joints_q, joints_v, joints_a, feet)
     q_jump, v_jump = _swing_samples(
-        ph, t, body, calls, swing_time, t_mid, swings, q[n_sup:], qd[n_sup:],
-        (joints_q, joints_v, joints_a, feet),
+        ph, t, body, calls, swing_time, t_mid, swings, end_q, end_qd, out
     )
     return joints_q, joints_v, joints_a, feet, q_jump, v_jump, np.zeros(n_legs)
 

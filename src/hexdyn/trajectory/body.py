@@ -665,24 +665,30 @@ def body_profile_for_gait(
         peak_speed_mps=peak_speed_mps,
         start_time_s=start,
     )
+    # x at 0 and at every leg's touchdown and lift-off, in one evaluation
+    spans = gait.support_intervals(period)
+    x_unshifted = profile0.position(np.concatenate([[0.0], spans[:, 0], spans[:, 1]]))
+    n_legs = spans.shape[0]
+    travel = x_unshifted[1 + n_legs :] - x_unshifted[1 : 1 + n_legs]
+    _check_support_strokes(gait, stroke, travel)
     # the same profile, shifted so that x(0) = start_x_m
-    profile: BodyProfile = cls(
+    return cls(
         stroke_m=phase_stroke,
         phase_duration_s=phase,
         peak_speed_mps=peak_speed_mps,
         start_time_s=start,
-        start_x_m=x0 - float(profile0.position(0.0)[0]),
+        start_x_m=x0 - float(x_unshifted[0]),
     )
-    _check_support_strokes(gait, period, stroke, profile)
-    return profile
 
 
-def _check_support_strokes(
-    gait: GaitPattern, period: float, stroke: float, profile: BodyProfile
-) -> None:
-    """Raise GaitError if some leg's support does not move the body by exactly ``stroke``."""
-    spans = gait.support_intervals(period)
-    travel = profile.position(spans[:, 1]) - profile.position(spans[:, 0])
+def _check_support_strokes(gait: GaitPattern, stroke: float, travel: np.ndarray) -> None:
+    """Raise GaitError if some leg's support does not move the body by exactly ``stroke``.
+
+    Args:
+        gait: the gait pattern.
+        stroke: the support stroke, m.
+        travel: (n_legs,) the body's travel over each leg's support, m.
+    """
     off = np.abs(travel - stroke) > max(1e-9, PHASE_TOLERANCE * stroke)
     if np.any(off):
         i = int(np.flatnonzero(off)[0])

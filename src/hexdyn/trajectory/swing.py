@@ -296,6 +296,8 @@ def swing_middle_joint_velocities(
     stroke_leg: np.ndarray,
     duration_s: float,
     foot_to_joint: Callable[[np.ndarray], np.ndarray],
+    *,
+    mirror: np.ndarray | None = None,
 ) -> np.ndarray:
     """The joint velocities at the middle of many swings of several legs, rad/s, ``(n, 3)``.
 
@@ -310,13 +312,16 @@ def swing_middle_joint_velocities(
         duration_s: the swing time, s, > 0.
         foot_to_joint: maps ``(n, 3)`` foot velocities at the middle points (m/s) to joint
             velocities (the inverse Jacobians there); used by the ``"cartesian"`` rule.
+        mirror: ``(len(kins),)`` each leg's :func:`mirror_sign`, where the caller has them
+            (default: from ``kins``).
     """
     rule = params.middle_velocity
     shape = np.shape(stroke_leg)
     if rule == "paper":
         scale = PAPER_SWING_TIME_S / duration_s
-        mirror = np.array([mirror_sign(kin) for kin in kins])[leg]
-        velocity = mirror[:, None] * PAPER_MIDDLE_VELOCITY_RAD_S * scale
+        if mirror is None:
+            mirror = np.array([mirror_sign(kin) for kin in kins])
+        velocity = mirror[leg][:, None] * PAPER_MIDDLE_VELOCITY_RAD_S * scale
         return np.broadcast_to(velocity, shape).copy()
     if rule == "cartesian":
         return foot_to_joint(MIN_JERK_PEAK_RATIO * np.asarray(stroke_leg) / duration_s)
