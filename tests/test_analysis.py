@@ -274,3 +274,63 @@ def test_json_writes_non_finite_numbers_as_null(tmp_path, qp):
 def test_force_options_are_checked_before_any_work(options, match):
     with pytest.raises(hexdyn.HexdynError, match=match):
         ForceOptions(model="qp", **options)
+
+
+def _motion_and_terms(robot):
+    motion = hexdyn.motion.plan_motion(robot, "tripod", rate_hz=50.0)
+    terms = hexdyn.dynamics.compute_dynamics_terms(robot, motion.q, motion.v, motion.a)
+    return motion, terms
+
+
+@pytest.mark.parametrize(
+    "model, mu", [("paper", 0.5), ("qp", 0.5), ("qp", 0.02), ("whole-body", 0.5)]
+)
+def test_forces_over_a_motion_equal_one_public_solve_per_sample(robot, model, mu):
+    from hexdyn.analysis import distribute_over_motion
+
+    motion, terms = _motion_and_terms(robot)
+    n = len(motion.t)
+    forces, status, residual = distribute_over_motion(
+        robot, motion, terms, slice(0, n), ForceOptions(model=model, mu=mu)
+    )
+    mass = sum(inertia.mass for inertia in robot.model.inertias)
+    jac = terms.foot_jacobians
+    for i in range(0, n, 7):
+        legs = np.flatnonzero(motion.contact[i])
+        body = motion.body.position_world[i]
+        if model == "whole-body":
+            A = np.concatenate([jac[i, leg, :, :6].T for leg in legs], axis=1)
+            w = terms.rnea[i, :6]
+        else:
+            A = hexdyn.contact.contact_map(terms.foot_positions_world[i, legs], body)
+            w = hexdyn.contact.paper_body_wrench(
+                mass, body, motion.body.acceleration_world[i], body
+            )
+        one = hexdyn.contact.distribute_forces(
+            A, w, model="paper" if model == "paper" else "qp", mu=None if model == "paper" else mu
+        )
+        np.testing.assert_allclose(forces[i, legs], one.forces_world[0], rtol=0, atol=1e-8)
+        swing = np.setdiff1d(np.arange(robot.n_legs), legs)
+        assert np.all(forces[i, swing] == 0.0)
+        assert status[i] == one.status[0]
+        np.testing.assert_allclose(residual[i], one.residual_norm[0], rtol=0, atol=1e-9)
+    if mu == 0.02:  # the cones bind somewhere: a facet of the 4-sided pyramid is reached
+        mu_eff = mu * np.cos(np.pi / 4)
+        slack = mu_eff * forces[..., 2] - np.max(np.abs(forces[..., :2]), axis=-1)
+        support = motion.contact
+        assert np.all(slack[support] >= -1e-9)
+        assert np.min(slack[support]) < 1e-9
+
+
+def test_forces_over_a_motion_reject_non_finite_kinematics(robot):
+    from dataclasses import replace
+
+    from hexdyn.analysis import distribute_over_motion
+
+    motion, terms = _motion_and_terms(robot)
+    feet = terms.foot_positions_world.copy()
+    sample = 3
+    feet[sample, np.flatnonzero(motion.contact[sample])[0], 0] = np.nan
+    bad = replace(terms, foot_positions_world=feet)
+    with pytest.raises(InputError, match="NaN or inf"):
+        distribute_over_motion(robot, motion, bad, slice(0, len(motion.t)), ForceOptions())

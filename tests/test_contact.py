@@ -537,3 +537,108 @@ def test_gram_solve_equals_numpy_and_flags_what_it_cannot_factor():
     assert factored.all()
     lam = np.linalg.solve(A @ np.swapaxes(A, -1, -2) + 1e-3 * np.eye(6), w[..., None])
     np.testing.assert_allclose(x, (np.swapaxes(A, -1, -2) @ lam)[..., 0], rtol=1e-10, atol=1e-12)
+
+
+# --------------------------------------------------------------------------- compiled helpers
+def _pyramid_rows_by_definition(normal, t1, t2, mu_eff, n_facets):
+    """The facet rows d_j - mu_eff n of one contact, d_j at angle 2 pi j / n from t1."""
+    rows = []
+    for j in range(n_facets):
+        angle = 2.0 * np.pi * j / n_facets
+        rows.append(np.cos(angle) * t1 + np.sin(angle) * t2 - mu_eff * normal)
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("f_min, f_max", [(0.0, np.inf), (1.0, 30.0)])
+def test_constraint_rows_of_upward_normals_follow_the_definition(f_min, f_max):
+    k, n_facets = 3, 5
+    mu_eff = np.array([0.3, 0.4, 0.5])
+    lo, hi = np.full(k, f_min), np.full(k, f_max)
+    up = np.tile([0.0, 0.0, 1.0], (k, 1))
+    G, h = contact._constraint_rows(up, mu_eff, lo, hi, n_facets)
+    x_axis, y_axis, z_axis = np.eye(3)
+    expected_G, expected_h = [], []
+    for c in range(k):
+        block = [_pyramid_rows_by_definition(z_axis, x_axis, y_axis, mu_eff[c], n_facets)]
+        expected_h += [0.0] * n_facets
+        if f_min > 0.0:
+            block.append([-z_axis])
+            expected_h.append(-f_min)
+        if np.isfinite(f_max):
+            block.append([z_axis])
+            expected_h.append(f_max)
+        rows = np.concatenate(block)
+        full = np.zeros((len(rows), 3 * k))
+        full[:, 3 * c : 3 * c + 3] = rows
+        expected_G.append(full)
+    np.testing.assert_allclose(G, np.concatenate(expected_G), rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(h, expected_h)
+    # the same normals given per sample take the general path: the same rows
+    G_batch, h_batch = contact._constraint_rows(up[None].repeat(2, 0), mu_eff, lo, hi, n_facets)
+    np.testing.assert_allclose(G_batch, np.broadcast_to(G, G_batch.shape), rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(h_batch, h)
+
+
+def test_constraint_rows_of_tilted_normals_follow_the_definition(rng):
+    k, n_facets = 4, 4
+    normals = rng.normal(size=(k, 3)) + np.array([0.0, 0.0, 2.0])
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    mu_eff = np.full(k, 0.6)
+    G, _ = contact._constraint_rows(normals, mu_eff, np.zeros(k), np.full(k, np.inf), n_facets)
+    t1, t2 = contact.tangent_basis(normals)
+    for c in range(k):
+        # a right-handed orthonormal frame (t1, t2, n)
+        frame = np.array([t1[c], t2[c], normals[c]])
+        np.testing.assert_allclose(frame @ frame.T, np.eye(3), atol=1e-14)
+        np.testing.assert_allclose(np.linalg.det(frame), 1.0, atol=1e-14)
+        rows = G[c * n_facets : (c + 1) * n_facets, 3 * c : 3 * c + 3]
+        expected = _pyramid_rows_by_definition(normals[c], t1[c], t2[c], mu_eff[c], n_facets)
+        np.testing.assert_allclose(rows, expected, rtol=0, atol=1e-15)
+
+
+def test_compiled_contact_maps_equal_contact_map(rng):
+    from hexdyn.force_kernel import contact_maps, transposed_blocks
+
+    feet = rng.normal(size=(20, 6, 3))
+    reference = rng.normal(size=(20, 3))
+    rows, legs = np.array([3, 7, 11, 19]), np.array([5, 0, 2])
+    expected = contact.contact_map(feet[rows][:, legs], reference[rows])
+    np.testing.assert_array_equal(contact_maps(feet, reference, rows, legs), expected)
+    blocks = rng.normal(size=(20, 6, 3, 6))
+    by_foot = [blocks[rows, leg].transpose(0, 2, 1) for leg in legs]  # (s, 6, 3) each
+    np.testing.assert_array_equal(
+        transposed_blocks(blocks, rows, legs), np.concatenate(by_foot, axis=-1)
+    )
+
+
+def test_compiled_residuals_violations_and_scatter_equal_numpy(rng):
+    from hexdyn.force_kernel import residuals, scatter_feet, violated_rows
+
+    A = rng.normal(size=(30, 6, 9))
+    x = rng.normal(size=(30, 9))
+    w = rng.normal(size=(30, 6))
+    w[0] = 0.0
+    x[1] = np.linalg.lstsq(A[1], w[1], rcond=None)[0]
+    residual, norm, balanced = residuals(A, x, w, 1e-6, 1e-4)
+    expected = np.einsum("nij,nj->ni", A, x) - w
+    np.testing.assert_allclose(residual, expected, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(norm, np.linalg.norm(expected, axis=1), rtol=1e-14, atol=1e-13)
+    tolerance = np.maximum(1e-6, 1e-4 * np.linalg.norm(w, axis=1))
+    np.testing.assert_array_equal(balanced, np.linalg.norm(expected, axis=1) <= tolerance)
+    G = rng.normal(size=(12, 9))
+    h = rng.normal(size=12) + 2.0
+    h[3] = np.inf
+    np.testing.assert_array_equal(
+        violated_rows(x, G, h, 1e-10), np.any(x @ G.T - h > 1e-10, axis=1)
+    )
+    out = np.zeros((40, 6, 3))
+    rows, legs = np.array([2, 5, 9]), np.array([4, 1, 3])
+    values = rng.normal(size=(3, 9))
+    scatter_feet(out, rows, legs, values)
+    expected_out = np.zeros((40, 6, 3))
+    for s, sample in enumerate(rows):
+        for j, leg in enumerate(legs):
+            expected_out[sample, leg] = values[s, 3 * j : 3 * j + 3]
+    np.testing.assert_array_equal(out, expected_out)
+    scatter_feet(out, rows[:0], legs, values[:0])  # no sample: nothing written
+    np.testing.assert_array_equal(out, expected_out)

@@ -49,3 +49,23 @@ def test_over_time_reports_the_unstable_times():
     np.testing.assert_array_equal(report.unstable_times_s, [1.0, 2.0])
     with pytest.raises(InputError, match=r"contact must have shape \(3, 4\)"):
         stability_over_time(t, com, feet, contact[:, :2])
+
+
+@pytest.mark.parametrize("k", [1, 2, 3, 4, 6])
+def test_margins_of_a_contact_group_equal_one_hull_per_sample(k):
+    from hexdyn.analysis import contact_groups, support_margins
+
+    rng = np.random.default_rng(k)
+    n = 120
+    com = rng.uniform(-0.3, 0.3, (n, 3))
+    feet = rng.uniform(-0.3, 0.3, (n, 6, 3))
+    feet[:20, :, 0] = 0.05  # every foot on one line
+    feet[20:40, :, :2] = feet[20:40, :1, :2]  # every foot at one point
+    com[40:60, :2] = feet[40:60, 0, :2]  # the centre of mass on a foot
+    contact = np.zeros((n, 6), dtype=bool)
+    contact[:, :k] = True
+    groups = contact_groups(contact)
+    margins = support_margins(com, feet, contact, groups=groups)
+    for i in range(n):
+        expected = stability_margin(com[i, :2], feet[i, :k, :2])
+        assert margins[i] == pytest.approx(expected, abs=1e-12)

@@ -14,7 +14,6 @@ Force models:
 
 from __future__ import annotations
 
-import functools
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -23,9 +22,12 @@ import numpy as np
 
 from hexdyn.contact import (
     STATUS_NAMES,
+    _Cones,
+    _distribute_checked,
+    _solver_settings,
     check_force_options,
-    contact_map,
     distribute_forces,
+    effective_friction,
     paper_body_wrench,
     resolve_force_solver,
 )
@@ -88,12 +90,24 @@ class ForceOptions:
 
 
 def _paper_wrench(robot: Robot, motion: Motion, rows: slice) -> tuple[np.ndarray, np.ndarray]:
-    """Reference points (the body's centre) and the body wrench of eq. 11, (n, 3), (n, 6)."""
+    """Reference points (the body's centre) and the body wrench of eq. 11, (n, 3), (n, 6).
+
+    :func:`~hexdyn.contact.paper_body_wrench` with the moments taken about the body's centre,
+    where its mass is: ``f_req = m (a - g)`` (N), zero moment (N·m).
+
+    Raises:
+        InputError: the body's position or acceleration holds NaN or inf.
+    """
     body = motion.body.position_world[rows]
     acc = motion.body.acceleration_world[rows]
     # the mass is read from the model once per robot (it sums every body's inertia)
     mass = per_robot(robot, "total_mass_kg", lambda: robot.total_mass_kg)
-    wrench = paper_body_wrench(mass, body, acc, body, gravity_world=tuple(robot.gravity_world))
+    gravity = np.asarray(robot.gravity_world, dtype=float)
+    wrench = np.zeros((len(body), 6))
+    np.multiply(mass, acc - gravity, out=wrench[:, :3])
+    if not (np.isfinite(wrench).all() and np.isfinite(body).all()):
+        # the checked path names the offending input
+        wrench = paper_body_wrench(mass, body, acc, body, gravity_world=tuple(gravity))
     return body, wrench
 
 
@@ -136,11 +150,12 @@ def support_margins(
     The same margin as :func:`hexdyn.stability.stability_margin`: the signed distance of the
     centre of mass's ground projection to the convex hull of the support feet (its boundary
     inside, the hull outside; minus the distance to the segment or point when the feet are
-    collinear; ``-inf`` with no foot down), for every sample of each contact pattern in one
-    vectorised pass. An edge of the hull is a pair of feet with every other foot on its left
-    (within 1e-15 m^2, the hull's collinearity tolerance); inside means on the left of every
-    edge, and the distance outside is the distance to the nearest segment between two feet
-    (all of them lie in the hull, the hull's edges among them).
+    collinear; ``-inf`` with no foot down), sample by sample in compiled code
+    (:mod:`hexdyn.stability_kernel`), each contact pattern in one call. An edge of the hull
+    is a pair of feet with every other foot on its left (within 1e-15 m^2, the hull's
+    collinearity tolerance); inside means on the left of every edge, and the distance outside
+    is the distance to the nearest segment between two feet (all of them lie in the hull, the
+    hull's edges among them).
 
     Args:
         com_world: (N, 3) centre of mass, m, world frame.
@@ -148,55 +163,15 @@ def support_margins(
         contact: (N, n_legs) bool, True where the foot supports.
         groups: ``contact_groups(contact)`` when already computed.
     """
+    from hexdyn.stability_kernel import support_margins_of_group
+
     margin = np.full(len(com_world), -np.inf)
     if groups is None:
         groups = contact_groups(np.asarray(contact, dtype=bool))
     for legs, rows in groups:
         if legs.size:
-            margin[rows] = _hull_margins(
-                com_world[rows, :2], foot_positions_world[rows][:, legs, :2]
-            )
+            support_margins_of_group(com_world, foot_positions_world, rows, legs, margin)
     return margin
-
-
-@functools.lru_cache(maxsize=16)
-def _foot_pairs(k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The unordered pairs ``i < j`` and the ordered pairs ``a != b`` of k feet."""
-    i, j = np.triu_indices(k, 1)
-    a, b = (x.ravel() for x in np.nonzero(~np.eye(k, dtype=bool)))
-    return i, j, a, b
-
-
-def _norm2(x: np.ndarray) -> np.ndarray:
-    """Squared lengths of 2-vectors along the last axis."""
-    return x[..., 0] * x[..., 0] + x[..., 1] * x[..., 1]
-
-
-def _hull_margins(point: np.ndarray, feet: np.ndarray) -> np.ndarray:
-    """Signed distances (s,) of points (s, 2) to the hulls of k feet each, (s, k, 2)."""
-    k = feet.shape[1]
-    rel = point[:, None, :] - feet  # (s, k, 2)
-    if k == 1:
-        return -np.sqrt(_norm2(rel[:, 0]))
-    i, j, a, b = _foot_pairs(k)
-    edge = feet[:, j] - feet[:, i]  # (s, P, 2)
-    length2 = _norm2(edge)
-    along = (rel[:, i, 0] * edge[..., 0] + rel[:, i, 1] * edge[..., 1]) / np.where(
-        length2 > 0.0, length2, 1.0
-    )
-    closest = feet[:, i] + np.clip(along, 0.0, 1.0)[..., None] * edge
-    outside = np.sqrt(np.min(_norm2(point[:, None, :] - closest), axis=1))
-    # ordered pairs (a, b): the cross product of b - a with every foot - a
-    ab = feet[:, b] - feet[:, a]  # (s, Q, 2)
-    to_feet = feet[:, None, :, :] - feet[:, a][:, :, None, :]  # (s, Q, k, 2)
-    turn = ab[..., None, 0] * to_feet[..., 1] - ab[..., None, 1] * to_feet[..., 0]  # (s, Q, k)
-    has_area = np.max(np.abs(turn), axis=(1, 2)) > 1e-15
-    norm = np.sqrt(_norm2(ab))
-    edge_of_hull = (np.min(turn, axis=-1) >= -1e-15) & (norm > 0.0)
-    signed = (ab[..., 0] * rel[:, a, 1] - ab[..., 1] * rel[:, a, 0]) / np.where(norm > 0, norm, 1)
-    signed = np.where(edge_of_hull, signed, np.inf)
-    inner = np.min(signed, axis=1)
-    return np.where(has_area & (inner >= 0.0), inner, -outside)
 
 
 def distribute_over_motion(
@@ -218,44 +193,57 @@ def distribute_over_motion(
         ``foot_forces`` (n, n_legs, 3) N world, ``status`` (n,) int codes of
         :data:`hexdyn.contact.STATUS_NAMES`, ``residual`` (n,) norm of the unbalanced wrench.
     """
+    from hexdyn.force_kernel import contact_maps, scatter_feet, transposed_blocks
+
     contact = motion.contact[rows]
     n = contact.shape[0]
     forces = np.zeros((n, robot.n_legs, 3))
     status = np.zeros(n, dtype=np.int8)
     residual = np.zeros(n)
-    feet = terms.foot_positions_world
     if options.model == "whole-body":
         wrench_all = terms.rnea[:, :6]
+        jacobian_base = terms.foot_jacobian_columns(0, 6)  # (n, n_legs, 3, 6)
     else:
         reference, wrench_all = _paper_wrench(robot, motion, rows)
+        feet = terms.foot_positions_world
     for legs, sel in contact_groups(contact) if groups is None else groups:
         if legs.size == 0:
             status[sel] = STATUS_NAMES.index("unbalanced")
             residual[sel] = np.linalg.norm(wrench_all[sel], axis=1)
             continue
         if options.model == "whole-body":
-            jac_base = terms.foot_jacobian_columns(0, 6)[sel][:, legs]  # (s, k, 3, 6)
-            maps = np.swapaxes(jac_base, -1, -2)  # (s, k, 6, 3): J_base^T per foot
-            maps = np.concatenate(list(np.moveaxis(maps, 1, 0)), axis=-1)  # (s, 6, 3k)
+            maps = transposed_blocks(jacobian_base, sel, legs)  # (s, 6, 3k): J_base^T per foot
         else:
-            maps = contact_map(feet[sel][:, legs, :], reference[sel])
-        batch = distribute_forces(
-            maps,
-            wrench_all[sel],
-            model="paper" if options.model == "paper" else "qp",
-            mu=options.mu if options.model != "paper" else None,
-            n_facets=options.n_facets,
-            pyramid=options.pyramid,
-            f_min_N=options.f_min_N,
-            f_max_N=options.f_max_N,
-            regularization=options.regularization,
-            solver=options.solver,
-            fast=options.fast,
-        )
-        forces[np.ix_(sel, legs)] = batch.forces_world
+            maps = contact_maps(feet, reference, sel, legs)  # (s, 6, 3k)
+        wrench = wrench_all[sel]
+        if maps.shape[1] != 6 or not (np.isfinite(maps).all() and np.isfinite(wrench).all()):
+            # the checked path says what is wrong
+            distribute_forces(maps, wrench, model="paper")
+        batch = _distribute_checked(maps, wrench, _cones(options, legs.size), fast=options.fast)
+        scatter_feet(forces, sel, legs, batch.forces_world)
         status[sel] = batch.status
         residual[sel] = batch.residual_norm
     return forces, status, residual
+
+
+def _cones(options: ForceOptions, k: int) -> _Cones | None:
+    """The validated cone options of k contacts, or None for the ``"paper"`` model."""
+    if options.model == "paper":
+        return None
+    mu_eff = effective_friction(np.full(k, float(options.mu)), options.n_facets, options.pyramid)
+    solver = str(options.solver)
+    normals = np.zeros((k, 3))
+    normals[:, 2] = 1.0  # +z, world frame
+    return _Cones(
+        normals=normals,
+        mu_eff=mu_eff,
+        f_min=np.full(k, float(options.f_min_N)),
+        f_max=np.full(k, float(options.f_max_N)),
+        n_facets=int(options.n_facets),
+        regularization=float(options.regularization),
+        solver=solver,
+        settings=_solver_settings(solver, None),
+    )
 
 
 def analyze(

@@ -412,6 +412,15 @@ def skew(vectors: np.ndarray) -> np.ndarray:
     return out
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross(a, b)`` of (..., 3) arrays of the same shape, component by component."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 def contact_map(foot_positions_world: Any, reference_point_world: Any) -> np.ndarray:
     """The matrix that maps foot forces to their total wrench (the paper's ``A_pqr``).
 
@@ -505,7 +514,10 @@ def paper_body_wrench(
         shapes = ", ".join(str(x.shape) for x in arrays)
         raise InputError(f"inputs have different numbers of samples: {shapes}") from exc
     f_req = float(mass_kg) * (a - g)
-    return np.concatenate([f_req, np.cross(c - o, f_req)], axis=-1)
+    wrench = np.empty((*f_req.shape[:-1], 6))
+    wrench[..., :3] = f_req
+    wrench[..., 3:] = _cross(c - o, f_req)
+    return wrench
 
 
 def least_squares_forces(A: Any, w: Any) -> np.ndarray:
@@ -625,12 +637,14 @@ def tangent_basis(normals_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         t1, t2: (..., 3) each.
     """
     n = np.asarray(normals_world, dtype=float)
-    seed = np.where(
-        (np.abs(n[..., 0]) < 0.9)[..., None], np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
-    )
+    # seed x, or y for a normal close to x
+    seed_x = np.abs(n[..., 0]) < 0.9
+    seed = np.zeros(n.shape)
+    seed[..., 0] = seed_x
+    seed[..., 1] = ~seed_x
     t1 = seed - np.sum(seed * n, axis=-1, keepdims=True) * n
     t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
-    return t1, np.cross(n, t1)
+    return t1, _cross(n, t1)
 
 
 def effective_friction(mu: Any, n_facets: int, pyramid: str) -> np.ndarray:
@@ -669,30 +683,57 @@ def _constraint_rows(
         G (..., m, 3k) and h (m,).
     """
     batch, k = normals.shape[:-2], normals.shape[-2]
-    t1, t2 = tangent_basis(normals)
     angles = 2.0 * np.pi * np.arange(n_facets) / n_facets
-    directions = (
-        np.cos(angles)[:, None] * t1[..., None, :] + np.sin(angles)[:, None] * t2[..., None, :]
-    )  # (..., k, n_facets, 3)
-    per_contact = np.concatenate(
-        [
-            directions - mu_eff[:, None, None] * normals[..., None, :],
-            -normals[..., None, :],
-            normals[..., None, :],
-        ],
-        axis=-2,
-    )  # (..., k, n_facets + 2, 3)
+    cos, sin = np.cos(angles)[:, None], np.sin(angles)[:, None]
     r = n_facets + 2
-    h = np.concatenate([np.zeros((k, n_facets)), -f_min[:, None], f_max[:, None]], axis=1)
-    keep = np.concatenate(
-        [np.ones((k, n_facets), dtype=bool), (f_min > 0.0)[:, None], np.isfinite(f_max)[:, None]],
-        axis=1,
-    ).reshape(-1)
     G = np.zeros((*batch, k, r, k, 3))
-    index = np.arange(k)
-    G[..., index, :, index, :] = np.moveaxis(per_contact, -3, 0)
+    if normals.ndim == 2 and np.all(normals == _UP):
+        # +z: t1 = x, t2 = y, facet j is (cos, sin, -mu_eff), exactly as below
+        index = np.arange(k)
+        G[index, :n_facets, index, 0] = cos[:, 0]
+        G[index, :n_facets, index, 1] = sin[:, 0]
+        G[index, :n_facets, index, 2] = -mu_eff[:, None]
+        G[index, n_facets, index, 2] = -1.0
+        G[index, n_facets + 1, index, 2] = 1.0
+    else:
+        _cone_blocks(G, normals, mu_eff, cos, sin)
     G = G.reshape((*batch, k * r, 3 * k))
+    h = np.zeros((k, r))
+    h[:, n_facets] = -f_min
+    h[:, n_facets + 1] = f_max
+    kept = np.ones((k, r), dtype=bool)
+    kept[:, n_facets] = f_min > 0.0
+    kept[:, n_facets + 1] = np.isfinite(f_max)
+    keep = kept.reshape(-1)
     return G[..., keep, :], h.reshape(-1)[keep]
+
+
+def _cone_blocks(
+    G: np.ndarray, normals: np.ndarray, mu_eff: np.ndarray, cos: np.ndarray, sin: np.ndarray
+) -> None:
+    """Write the pyramid rows of every contact into its block of G, in place.
+
+    Args:
+        G: (..., k, n_facets + 2, k, 3) zeros, the rows of each contact against its columns.
+        normals: (..., k, 3) unit normals.
+        mu_eff: (k,) facet friction coefficients.
+        cos: (n_facets, 1) cosines of the facets' angles from t1.
+        sin: (n_facets, 1) their sines.
+    """
+    n_facets = cos.shape[0]
+    t1, t2 = tangent_basis(normals)
+    for c in range(normals.shape[-2]):
+        normal = normals[..., c, None, :]  # (..., 1, 3)
+        block = G[..., c, :, c, :]  # (..., r, 3), a view of contact c's rows and columns
+        directions = cos * t1[..., c, None, :] + sin * t2[..., c, None, :]  # (..., n, 3)
+        block[..., :n_facets, :] = directions - mu_eff[c] * normal
+        block[..., n_facets, :] = -normals[..., c, :]
+        block[..., n_facets + 1, :] = normals[..., c, :]
+
+
+#: The default contact normal, +z, world frame.
+_UP = np.array([0.0, 0.0, 1.0])
+_UP.flags.writeable = False
 
 
 def _project_into_cones(
@@ -1054,25 +1095,19 @@ def distribute_forces(
     """
     _choice(model, "model", FORCE_MODELS)
     A, w, _ = _check_system(A, w)
-    n, k = A.shape[0], A.shape[-1] // 3
-    if model == "paper":
-        x = _min_norm_solve(A, w)
-        qp_solved = np.zeros(n, dtype=bool)
-        failed = np.zeros(n, dtype=bool)
-        name = None
-    else:
+    k = A.shape[-1] // 3
+    cones = None
+    if model == "qp":
         _check_cone_options(n_facets, pyramid, regularization)
         mu_eff = effective_friction(_check_mu(mu, k), int(n_facets), pyramid)
         f_min, f_max = _check_bounds(f_min_N, f_max_N, k)
         unit_normals = _check_normals(normals, k, 2)
-        if unit_normals.ndim == 3 and unit_normals.shape[0] != n:
+        if unit_normals.ndim == 3 and unit_normals.shape[0] != A.shape[0]:
             raise InputError(
                 f"normals {unit_normals.shape} and A {A.shape} have different numbers of samples"
             )
         name = resolve_force_solver(solver)
-        x, qp_solved, failed = _qp_batch(
-            A,
-            w,
+        cones = _Cones(
             unit_normals,
             mu_eff,
             f_min,
@@ -1081,17 +1116,78 @@ def distribute_forces(
             float(regularization),
             name,
             _solver_settings(name, solver_settings),
-            fast,
         )
-    residual = (A @ x[..., None])[..., 0] - w
-    residual_norm = np.linalg.norm(residual, axis=-1)
-    balanced = residual_norm <= _balance_tolerance(
-        np.linalg.norm(w, axis=-1), balance_atol, balance_rtol
+    batch = _distribute_checked(
+        A, w, cones, fast=fast, balance_atol=balance_atol, balance_rtol=balance_rtol
     )
+    if strict:
+        _raise_if_not_optimal(batch.status, batch.residual_norm, batch.solver)
+    return batch
+
+
+@dataclass(frozen=True)
+class _Cones:
+    """The validated options of the ``"qp"`` model (see :func:`distribute_forces`).
+
+    Attributes:
+        normals: (k, 3) or (N, k, 3) unit contact normals, world frame.
+        mu_eff: (k,) facet friction coefficients (:func:`effective_friction`).
+        f_min: (k,) lower bounds of the normal forces, N, >= 0.
+        f_max: (k,) upper bounds of the normal forces, N, >= f_min, may be inf.
+        n_facets: facets of each pyramid, >= 3.
+        regularization: weight of ``||f||^2`` in the cost, > 0.
+        solver: name of an installed QP solver.
+        settings: the settings of each attempt of the solver (:func:`_solver_settings`).
+    """
+
+    normals: np.ndarray
+    mu_eff: np.ndarray
+    f_min: np.ndarray
+    f_max: np.ndarray
+    n_facets: int
+    regularization: float
+    solver: str
+    settings: tuple[dict[str, Any], ...]
+
+
+def _distribute_checked(
+    A: np.ndarray,
+    w: np.ndarray,
+    cones: _Cones | None,
+    *,
+    fast: bool,
+    balance_atol: float = BALANCE_ATOL,
+    balance_rtol: float = BALANCE_RTOL,
+) -> ForceBatch:
+    """:func:`distribute_forces` of inputs already validated.
+
+    Args:
+        A: (N, 6, 3k) finite contact maps.
+        w: (N, 6) finite wrenches, N then N·m.
+        cones: the ``"qp"`` model's options, or None for the ``"paper"`` model.
+        fast: skip the solver where the closed form is feasible.
+        balance_atol: absolute balance tolerance on ``||A f - w||``.
+        balance_rtol: balance tolerance relative to ``||w||``.
+
+    Returns:
+        The forces (N, k, 3), their status and residuals (no ``strict`` check).
+    """
+    from hexdyn.force_kernel import residuals
+
+    n, k = A.shape[0], A.shape[-1] // 3
+    A = np.ascontiguousarray(A, dtype=float)
+    w = np.ascontiguousarray(w, dtype=float)
+    if cones is None:
+        x = _min_norm_solve(A, w)
+        qp_solved = np.zeros(n, dtype=bool)
+        failed = np.zeros(n, dtype=bool)
+        name = None
+    else:
+        x, qp_solved, failed = _qp_batch(A, w, cones, fast)
+        name = cones.solver
+    residual, residual_norm, balanced = residuals(A, x, w, balance_atol, balance_rtol)
     status = np.where(balanced, STATUS_OPTIMAL, STATUS_UNBALANCED).astype(np.int8)
     status[failed] = STATUS_SOLVER_FAILED
-    if strict:
-        _raise_if_not_optimal(status, residual_norm, name)
     return ForceBatch(
         forces_world=x.reshape(n, k, 3),
         status=status,
@@ -1099,45 +1195,45 @@ def distribute_forces(
         residual_norm=residual_norm,
         balanced=balanced,
         qp_solved=qp_solved,
-        model=model,
+        model="paper" if cones is None else "qp",
         solver=name,
     )
 
 
 def _qp_batch(
-    A: np.ndarray,
-    w: np.ndarray,
-    normals: np.ndarray,
-    mu_eff: np.ndarray,
-    f_min: np.ndarray,
-    f_max: np.ndarray,
-    n_facets: int,
-    regularization: float,
-    solver: str,
-    settings: tuple[dict[str, Any], ...],
-    fast: bool,
+    A: np.ndarray, w: np.ndarray, cones: _Cones, fast: bool
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The QP over a batch: forces (N, 3k), which samples were solved, which failed."""
+    from hexdyn.force_kernel import violated_rows
+
     n, dim = A.shape[0], A.shape[-1]
-    G, h = _constraint_rows(normals, mu_eff, f_min, f_max, n_facets)  # (m, 3k) or (N, m, 3k)
+    normals, regularization = cones.normals, cones.regularization
+    G, h = _constraint_rows(
+        normals, cones.mu_eff, cones.f_min, cones.f_max, cones.n_facets
+    )  # (m, 3k) or (N, m, 3k)
     x0 = _regularized_solve(A, w, regularization)
-    if fast:
-        violation = (x0 @ G.T if G.ndim == 2 else np.einsum("nij,nj->ni", G, x0)) - h
-        to_solve = np.any(violation > FAST_PATH_TOL_N, axis=-1)
-    else:
+    if not fast:
         to_solve = np.ones(n, dtype=bool)
-    x = x0.copy()
+    elif G.ndim == 2:
+        to_solve = violated_rows(x0, G, h, FAST_PATH_TOL_N)
+    else:
+        violation = np.einsum("nij,nj->ni", G, x0) - h
+        to_solve = np.any(violation > FAST_PATH_TOL_N, axis=-1)
     failed = np.zeros(n, dtype=bool)
+    solve = np.flatnonzero(to_solve)
+    if solve.size == 0:
+        return x0, to_solve, failed
+    x = x0.copy()
     identity = regularization * np.eye(dim)
     zeros = np.zeros(dim)
-    for i in np.flatnonzero(to_solve):
+    for i in solve:
         G_i = G if G.ndim == 2 else G[i]
         P_i = A[i].T @ A[i] + identity
         # The same QP in the correction d = f - x0 from the unconstrained optimum x0 (the cost's
         # gradient vanishes there): P is ill-conditioned (reg against A^T A), so a solver's
         # error scales with the size of its unknown, and d is zero where no constraint binds.
         problem = qpsolvers.Problem(0.5 * (P_i + P_i.T), zeros, G_i, h - G_i @ x0[i])
-        di, _ = _run_solver(problem, solver, settings)
+        di, _ = _run_solver(problem, cones.solver, cones.settings)
         if di is None:
             failed[i] = True
         else:
@@ -1145,7 +1241,11 @@ def _qp_batch(
     if np.any(failed):
         normals_failed = normals if normals.ndim == 2 else normals[failed]
         x[failed] = _project_into_cones(
-            x0[failed].reshape(-1, dim // 3, 3), normals_failed, mu_eff, f_min, f_max
+            x0[failed].reshape(-1, dim // 3, 3),
+            normals_failed,
+            cones.mu_eff,
+            cones.f_min,
+            cones.f_max,
         ).reshape(-1, dim)
     return x, to_solve, failed
 

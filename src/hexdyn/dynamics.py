@@ -110,15 +110,6 @@ class FootJacobianBlocks:
                 f"{self.joints.shape}, {self.joint_columns.shape}, {self.base.shape}, "
                 f"{self.base_columns.shape}"
             )
-        flat = self.joint_columns.ravel()
-        # every joint column once: J^T f's joint rows are one scatter
-        disjoint = bool(np.all(flat >= 0) and len(set(flat.tolist())) == flat.size)
-        object.__setattr__(self, "_joints_disjoint", disjoint)
-        # one floating base carries every leg: J^T f's base rows are one sum over the legs
-        shared = self.base_columns.shape[1] == 0 or bool(
-            np.all(self.base_columns >= 0) and np.all(self.base_columns == self.base_columns[0])
-        )
-        object.__setattr__(self, "_base_shared", shared)
 
     def _pairs(self) -> list[tuple[int, int, int, bool]]:
         """(leg, block column, v index, base?) of every real column."""
@@ -136,26 +127,18 @@ class FootJacobianBlocks:
         return out
 
     def transpose_times(self, foot_forces: np.ndarray, nv: int) -> np.ndarray:
-        """``sum over legs of J_leg^T f_leg``, (N, nv), of foot forces (N, n_legs, 3)."""
-        n = foot_forces.shape[0]
-        # samples last (the compiled kernel's own layout: no copy of the blocks)
-        force = np.transpose(foot_forces, (1, 2, 0))[:, None]  # (n_legs, 1, 3, N)
-        parts = []
-        for block in (self.joints, self.base):
-            block_t = np.transpose(block, (1, 3, 2, 0))  # (n_legs, c, 3, N)
-            part = block_t[:, :, 0] * force[:, :, 0]
-            part += block_t[:, :, 1] * force[:, :, 1]
-            part += block_t[:, :, 2] * force[:, :, 2]
-            parts.append(part)  # (n_legs, c, N)
-        joint_part, base_part = parts
-        out = np.zeros((nv, n))
-        if self._joints_disjoint and self._base_shared:  # type: ignore[attr-defined]
-            out[self.joint_columns.ravel()] = joint_part.reshape(-1, n)
-            if self.base_columns.shape[1]:
-                out[self.base_columns[0]] += base_part.sum(axis=0)
-            return out.T
-        for leg, c, iv, base in self._pairs():
-            out[iv] += (base_part if base else joint_part)[leg, c]
+        """``sum over legs of J_leg^T f_leg``, (N, nv), of foot forces (N, n_legs, 3).
+
+        Summed sample by sample in compiled code (:mod:`hexdyn.torque_kernel`), over the real
+        columns only; the blocks are read samples last, the layout the compiled dynamics
+        writes them in (no copy).
+        """
+        from hexdyn.torque_kernel import add_transpose_times
+
+        out = np.zeros((nv, foot_forces.shape[0]))
+        for block, columns in ((self.joints, self.joint_columns), (self.base, self.base_columns)):
+            if columns.shape[1]:
+                add_transpose_times(np.transpose(block, (1, 3, 2, 0)), columns, foot_forces, out)
         return out.T
 
 

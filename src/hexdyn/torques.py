@@ -146,27 +146,38 @@ def torques_from_terms(
             f"{model.name!r} has nv = {model.nv} and {robot.n_legs} legs; compute them with "
             "compute_dynamics_terms(robot, ...)"
         )
+    from hexdyn.torque_kernel import split_torques
+
     forces = _check_forces(robot, foot_forces, terms.n_samples, single=False)
     # J^T f summed over the feet, (N, nv)
     contact = terms.jacobian_transpose_times(forces)
-    joints = robot.idx_v_joints
-    inertial = terms.inertial[:, joints]
-    nonlinear = terms.nonlinear_h[:, joints]
-    gravity = terms.gravity[:, joints]
-    contact_joints = -contact[:, joints]
-    tau = inertial + nonlinear + gravity + contact_joints
-    base = _base_rows(robot)
-    base_residual = (
-        terms.inertial[:, base] + terms.nonlinear_h[:, base] + terms.gravity[:, base]
-    ) - contact[:, base]
+    rows: _Rows = per_robot(robot, "torque_rows", lambda: _Rows(robot))
+    tau, inertial, nonlinear, gravity, contact_joints, base_residual = split_torques(
+        terms.inertial, terms.nonlinear_h, terms.gravity, contact, rows.joints, rows.base
+    )
     return tau, TorqueTerms(
         M=inertial,
         H=nonlinear,
         G=gravity,
         F=contact_joints,
         base_residual=base_residual,
-        joint_names=robot.joint_names,
+        joint_names=rows.joint_names,
     )
+
+
+class _Rows:
+    """The rows of the torque split, read once per robot.
+
+    Attributes:
+        joints: (n_joints,) int, the v index of each leg joint, in ``robot.joint_names`` order.
+        base: (6,) or (0,) int, the v indices of the floating base.
+        joint_names: the names of the leg joints.
+    """
+
+    def __init__(self, robot: Robot) -> None:
+        self.joints = robot.idx_v_joints
+        self.base = _base_rows(robot)
+        self.joint_names = robot.joint_names
 
 
 def joint_torques(

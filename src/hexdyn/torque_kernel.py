@@ -1,0 +1,138 @@
+"""Compiled products of the joint-torque stage: ``J^T f`` over the feet and the torque split.
+
+Both loops run sample by sample in compiled code (numba, compiled on first use and cached on
+disk):
+
+* :func:`add_transpose_times`: the generalized force ``sum over legs of J_leg^T f_leg`` of the
+  foot forces, from the nonzero columns of the foot Jacobians
+  (:class:`hexdyn.dynamics.FootJacobianBlocks`);
+* :func:`split_torques`: the joint torques ``M qdd + H + G - J^T f`` and their parts in the
+  leg-joint rows, and the base residual in the base rows.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def _add_transpose_times_kernel(  # pragma: no cover - compiled; tested through add_transpose_times
+    blocks: np.ndarray, columns: np.ndarray, forces: np.ndarray, out: np.ndarray
+) -> None:
+    n_legs, n_columns, _, n = blocks.shape
+    for leg in range(n_legs):
+        for c in range(n_columns):
+            iv = columns[leg, c]
+            if iv < 0:
+                continue
+            for s in range(n):
+                out[iv, s] += (
+                    blocks[leg, c, 0, s] * forces[s, leg, 0]
+                    + blocks[leg, c, 1, s] * forces[s, leg, 1]
+                ) + blocks[leg, c, 2, s] * forces[s, leg, 2]
+
+
+def add_transpose_times(
+    blocks_samples_last: np.ndarray,
+    columns: np.ndarray,
+    foot_forces: np.ndarray,
+    out_samples_last: np.ndarray,
+) -> None:
+    """Add ``J_leg^T f_leg`` of every leg to a generalized force, in place.
+
+    Args:
+        blocks_samples_last: (n_legs, c, 3, N) the Jacobian columns of each leg (m/rad or
+            dimensionless), samples last.
+        columns: (n_legs, c) int, the v index of each column, -1 for a padding column.
+        foot_forces: (N, n_legs, 3) foot forces, N, world frame.
+        out_samples_last: (nv, N) generalized forces, samples last, added to.
+    """
+    _add_transpose_times_kernel(
+        np.asarray(blocks_samples_last, dtype=float),
+        np.asarray(columns, dtype=np.int64),
+        np.asarray(foot_forces, dtype=float),
+        out_samples_last,
+    )
+
+
+@numba.njit(cache=True)
+def _split_kernel(  # pragma: no cover - compiled; tested through split_torques
+    inertial: np.ndarray,
+    nonlinear: np.ndarray,
+    gravity: np.ndarray,
+    contact: np.ndarray,
+    joints: np.ndarray,
+    base: np.ndarray,
+    tau: np.ndarray,
+    part_m: np.ndarray,
+    part_h: np.ndarray,
+    part_g: np.ndarray,
+    part_f: np.ndarray,
+    base_residual: np.ndarray,
+) -> None:
+    n = inertial.shape[0]
+    for s in range(n):
+        for j in range(joints.shape[0]):
+            iv = joints[j]
+            m = inertial[s, iv]
+            h = nonlinear[s, iv]
+            g = gravity[s, iv]
+            f = -contact[s, iv]
+            part_m[s, j] = m
+            part_h[s, j] = h
+            part_g[s, j] = g
+            part_f[s, j] = f
+            tau[s, j] = ((m + h) + g) + f
+        for b in range(base.shape[0]):
+            iv = base[b]
+            base_residual[s, b] = ((inertial[s, iv] + nonlinear[s, iv]) + gravity[s, iv]) - contact[
+                s, iv
+            ]
+
+
+def split_torques(
+    inertial: np.ndarray,
+    nonlinear: np.ndarray,
+    gravity: np.ndarray,
+    contact: np.ndarray,
+    joints: np.ndarray,
+    base: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The joint torques and their parts, and the base residual, of N states.
+
+    Args:
+        inertial: (N, nv) ``M(q) qdd``, N and N·m.
+        nonlinear: (N, nv) Coriolis and centrifugal terms.
+        gravity: (N, nv) gravity terms.
+        contact: (N, nv) ``J^T f`` of the foot forces.
+        joints: (n_joints,) int, the v index of each leg joint.
+        base: (n_base,) int, the v indices of the floating base (may be empty).
+
+    Returns:
+        ``tau``, ``M``, ``H``, ``G``, ``F`` (each (N, n_joints), N·m; ``F = -J^T f``,
+        ``tau = M + H + G + F``) and the base residual ``M + H + G - J^T f`` in the base rows,
+        (N, n_base).
+    """
+    n = inertial.shape[0]
+    n_joints, n_base = len(joints), len(base)
+    tau, part_m, part_h, part_g, part_f = (np.empty((n, n_joints)) for _ in range(5))
+    base_residual = np.empty((n, n_base))
+    _split_kernel(
+        inertial,
+        nonlinear,
+        gravity,
+        contact,
+        np.asarray(joints, dtype=np.int64),
+        np.asarray(base, dtype=np.int64),
+        tau,
+        part_m,
+        part_h,
+        part_g,
+        part_f,
+        base_residual,
+    )
+    return tau, part_m, part_h, part_g, part_f, base_residual
+
+
+__all__ = ["add_transpose_times", "split_torques"]
