@@ -130,16 +130,15 @@ class FootJacobianBlocks:
         """``sum over legs of J_leg^T f_leg``, (N, nv), of foot forces (N, n_legs, 3).
 
         Summed sample by sample in compiled code (:mod:`hexdyn.torque_kernel`), over the real
-        columns only; the blocks are read samples last, the layout the compiled dynamics
-        writes them in (no copy).
+        columns only.
         """
         from hexdyn.torque_kernel import add_transpose_times
 
-        out = np.zeros((nv, foot_forces.shape[0]))
+        out = np.zeros((foot_forces.shape[0], nv))
         for block, columns in ((self.joints, self.joint_columns), (self.base, self.base_columns)):
             if columns.shape[1]:
-                add_transpose_times(np.transpose(block, (1, 3, 2, 0)), columns, foot_forces, out)
-        return out.T
+                add_transpose_times(block, columns, foot_forces, out)
+        return out
 
 
 class _DenseJacobians:
@@ -711,9 +710,8 @@ def _compiled_terms(
     )
     feet = np.empty((n, n_legs, 3))
     com = np.empty((n, 3))
-    # samples last, as FootJacobianBlocks.transpose_times reads them
-    jac_joints = np.empty((n_legs, n_chain, 3, n))
-    jac_base = np.empty((n_legs, n_base, 3, n))
+    jac_joints = np.empty((n, n_legs, 3, n_chain))
+    jac_base = np.empty((n, n_legs, 3, n_base))
     dynamics_kernel.dynamics_terms(
         tree.parent,
         tree.code,
@@ -744,9 +742,9 @@ def _compiled_terms(
         jac_base,
     )
     blocks = FootJacobianBlocks(
-        joints=jac_joints.transpose(3, 0, 2, 1),
+        joints=jac_joints,
         joint_columns=layout.joint_columns,
-        base=jac_base.transpose(3, 0, 2, 1),
+        base=jac_base,
         base_columns=layout.base_columns,
     )
     motion = (inertial, nonlinear, rnea) if with_motion else None

@@ -193,8 +193,8 @@ def _feet_and_jacobians(
         rot: each joint frame's rotation in the world, (nb, 3, 3).
         pos: each joint frame's origin in the world, m, (nb, 3).
         feet: out, foot positions, m, world, (N, n_legs, 3).
-        jac_joints: out, the chain columns, m/rad, (n_legs, n_chain, 3, N).
-        jac_base: out, the free-flyer columns, (n_legs, n_base, 3, N), n_base = 6 or 0.
+        jac_joints: out, the chain columns, m/rad, (N, n_legs, 3, n_chain).
+        jac_base: out, the free-flyer columns, (N, n_legs, 3, n_base), n_base = 6 or 0.
     """
     for leg in range(foot_body.shape[0]):
         fb = foot_body[leg]
@@ -210,7 +210,7 @@ def _feet_and_jacobians(
             b = chain_body[leg, column]
             if b < 0:
                 for r in range(3):
-                    jac_joints[leg, column, r, sample] = 0.0
+                    jac_joints[sample, leg, r, column] = 0.0
                 continue
             axis = code[b]
             cx, cy, cz = _cross(
@@ -221,27 +221,27 @@ def _feet_and_jacobians(
                 fy - pos[b, 1],
                 fz - pos[b, 2],
             )
-            jac_joints[leg, column, 0, sample] = cx
-            jac_joints[leg, column, 1, sample] = cy
-            jac_joints[leg, column, 2, sample] = cz
-        if jac_base.shape[1] == 0:
+            jac_joints[sample, leg, 0, column] = cx
+            jac_joints[sample, leg, 1, column] = cy
+            jac_joints[sample, leg, 2, column] = cz
+        if jac_base.shape[3] == 0:
             continue
         b = flyer_body[leg]
         if b < 0:
             for column in range(6):
                 for r in range(3):
-                    jac_base[leg, column, r, sample] = 0.0
+                    jac_base[sample, leg, r, column] = 0.0
             continue
         lx, ly, lz = fx - pos[b, 0], fy - pos[b, 1], fz - pos[b, 2]
         for k in range(3):
             rx, ry, rz = rot[b, 0, k], rot[b, 1, k], rot[b, 2, k]
-            jac_base[leg, k, 0, sample] = rx
-            jac_base[leg, k, 1, sample] = ry
-            jac_base[leg, k, 2, sample] = rz
+            jac_base[sample, leg, 0, k] = rx
+            jac_base[sample, leg, 1, k] = ry
+            jac_base[sample, leg, 2, k] = rz
             cx, cy, cz = _cross(rx, ry, rz, lx, ly, lz)
-            jac_base[leg, 3 + k, 0, sample] = cx
-            jac_base[leg, 3 + k, 1, sample] = cy
-            jac_base[leg, 3 + k, 2, sample] = cz
+            jac_base[sample, leg, 0, 3 + k] = cx
+            jac_base[sample, leg, 1, 3 + k] = cy
+            jac_base[sample, leg, 2, 3 + k] = cz
 
 
 @numba.njit(cache=True)
@@ -642,8 +642,8 @@ def dynamics_terms(
         feet: out, foot positions, m, world, (N, n_legs, 3).
         com: out, centre of mass of the bodies, m, world, (N, 3).
         jac_joints: out, the foot Jacobians' chain columns, world axes, m/rad,
-            (n_legs, n_chain, 3, N).
-        jac_base: out, their free-flyer columns, (n_legs, n_base, 3, N), n_base = 6 or 0.
+            (N, n_legs, 3, n_chain).
+        jac_base: out, their free-flyer columns, (N, n_legs, 3, n_base), n_base = 6 or 0.
     """
     nb = parent.shape[0]
     rot = np.empty((nb, 3, 3))

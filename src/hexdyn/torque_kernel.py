@@ -20,39 +20,38 @@ import numpy as np
 def _add_transpose_times_kernel(  # pragma: no cover - compiled; tested through add_transpose_times
     blocks: np.ndarray, columns: np.ndarray, forces: np.ndarray, out: np.ndarray
 ) -> None:
-    n_legs, n_columns, _, n = blocks.shape
-    for leg in range(n_legs):
-        for c in range(n_columns):
-            iv = columns[leg, c]
-            if iv < 0:
-                continue
-            for s in range(n):
-                out[iv, s] += (
-                    blocks[leg, c, 0, s] * forces[s, leg, 0]
-                    + blocks[leg, c, 1, s] * forces[s, leg, 1]
-                ) + blocks[leg, c, 2, s] * forces[s, leg, 2]
+    n, n_legs, _, n_columns = blocks.shape
+    for s in range(n):
+        for leg in range(n_legs):
+            f0, f1, f2 = forces[s, leg, 0], forces[s, leg, 1], forces[s, leg, 2]
+            for c in range(n_columns):
+                iv = columns[leg, c]
+                if iv < 0:
+                    continue
+                out[s, iv] += (blocks[s, leg, 0, c] * f0 + blocks[s, leg, 1, c] * f1) + blocks[
+                    s, leg, 2, c
+                ] * f2
 
 
 def add_transpose_times(
-    blocks_samples_last: np.ndarray,
+    blocks: np.ndarray,
     columns: np.ndarray,
     foot_forces: np.ndarray,
-    out_samples_last: np.ndarray,
+    out: np.ndarray,
 ) -> None:
     """Add ``J_leg^T f_leg`` of every leg to a generalized force, in place.
 
     Args:
-        blocks_samples_last: (n_legs, c, 3, N) the Jacobian columns of each leg (m/rad or
-            dimensionless), samples last.
+        blocks: (N, n_legs, 3, c) the Jacobian columns of each leg (m/rad or dimensionless).
         columns: (n_legs, c) int, the v index of each column, -1 for a padding column.
         foot_forces: (N, n_legs, 3) foot forces, N, world frame.
-        out_samples_last: (nv, N) generalized forces, samples last, added to.
+        out: (N, nv) generalized forces, added to.
     """
     _add_transpose_times_kernel(
-        np.asarray(blocks_samples_last, dtype=float),
+        np.asarray(blocks, dtype=float),
         np.asarray(columns, dtype=np.int64),
         np.asarray(foot_forces, dtype=float),
-        out_samples_last,
+        out,
     )
 
 
