@@ -334,3 +334,21 @@ def test_forces_over_a_motion_reject_non_finite_kinematics(robot):
     bad = replace(terms, foot_positions_world=feet)
     with pytest.raises(InputError, match="NaN or inf"):
         distribute_over_motion(robot, motion, bad, slice(0, len(motion.t)), ForceOptions())
+
+
+def test_the_first_analysis_of_a_process_says_it_loads_the_kernels():
+    import subprocess
+    import sys
+
+    script = (
+        "import hexdyn\n"
+        "first, second = [], []\n"
+        "hexdyn.analyze(rate_hz=20.0, progress=first.append)\n"
+        "hexdyn.analyze(rate_hz=20.0, progress=second.append)\n"
+        "print(first[0]); print(any('kernels' in m for m in second))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, check=True, timeout=300
+    ).stdout.splitlines()
+    assert "compiled kernels" in out[0] and "first run" in out[0]
+    assert out[1] == "False"

@@ -14,6 +14,7 @@ Force models:
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -302,6 +303,11 @@ def analyze(
     pattern = resolve_gait(gait, robot.n_legs)
     say = progress or (lambda message: None)
     clock = time.perf_counter()
+    if "numba" not in sys.modules:  # the first analysis of a process loads the kernels
+        say(
+            "loading the compiled kernels (the first run on a machine compiles them, about "
+            "15 s, and caches them)"
+        )
 
     motion = plan_motion(robot, pattern, rate_hz=rate_hz, cycles=cycles, plan=plan, method=method)
     n = len(motion.t)
