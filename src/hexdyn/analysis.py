@@ -303,7 +303,8 @@ def analyze(
     pattern = resolve_gait(gait, robot.n_legs)
     say = progress or (lambda message: None)
     clock = time.perf_counter()
-    if "numba" not in sys.modules:  # the first analysis of a process loads the kernels
+    first_load = "numba" not in sys.modules  # the first analysis of a process loads kernels
+    if first_load:
         say(
             "loading the compiled kernels (the first run on a machine compiles them, about "
             "15 s, and caches them)"
@@ -311,7 +312,8 @@ def analyze(
 
     motion = plan_motion(robot, pattern, rate_hz=rate_hz, cycles=cycles, plan=plan, method=method)
     n = len(motion.t)
-    say(f"planned {n} samples of {pattern.name} ({time.perf_counter() - clock:.2f} s)")
+    loading = ", with loading the planner's kernels" if first_load else ""
+    say(f"planned {n} samples of {pattern.name} ({time.perf_counter() - clock:.2f} s{loading})")
 
     # one chunk: its groups are the motion's (the margins reuse them), its arrays the result's
     groups = contact_groups(motion.contact) if n <= chunk_size else None
