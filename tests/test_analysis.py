@@ -282,23 +282,32 @@ def _motion_and_terms(robot):
     return motion, terms
 
 
-@pytest.mark.parametrize(
-    "model, mu", [("paper", 0.5), ("qp", 0.5), ("qp", 0.02), ("whole-body", 0.5)]
-)
-def test_forces_over_a_motion_equal_one_public_solve_per_sample(robot, model, mu):
+def _public_solves_per_sample(robot, motion, terms, options, step=7):
+    """distribute_over_motion against one public distribute_forces per sample (every step-th).
+
+    Returns:
+        The forces of distribute_over_motion, (N, n_legs, 3) N.
+    """
     from hexdyn.analysis import distribute_over_motion
 
-    motion, terms = _motion_and_terms(robot)
     n = len(motion.t)
-    forces, status, residual = distribute_over_motion(
-        robot, motion, terms, slice(0, n), ForceOptions(model=model, mu=mu)
-    )
+    forces, status, residual = distribute_over_motion(robot, motion, terms, slice(0, n), options)
     mass = sum(inertia.mass for inertia in robot.model.inertias)
     jac = terms.foot_jacobians
-    for i in range(0, n, 7):
+    qp_options = {
+        "mu": options.mu,
+        "n_facets": options.n_facets,
+        "pyramid": options.pyramid,
+        "f_min_N": options.f_min_N,
+        "f_max_N": options.f_max_N,
+        "regularization": options.regularization,
+        "solver": options.solver,
+        "fast": options.fast,
+    }
+    for i in range(0, n, step):
         legs = np.flatnonzero(motion.contact[i])
         body = motion.body.position_world[i]
-        if model == "whole-body":
+        if options.model == "whole-body":
             A = np.concatenate([jac[i, leg, :, :6].T for leg in legs], axis=1)
             w = terms.rnea[i, :6]
         else:
@@ -306,20 +315,75 @@ def test_forces_over_a_motion_equal_one_public_solve_per_sample(robot, model, mu
             w = hexdyn.contact.paper_body_wrench(
                 mass, body, motion.body.acceleration_world[i], body
             )
-        one = hexdyn.contact.distribute_forces(
-            A, w, model="paper" if model == "paper" else "qp", mu=None if model == "paper" else mu
-        )
+        if options.model == "paper":
+            one = hexdyn.contact.distribute_forces(A, w, model="paper")
+        else:
+            one = hexdyn.contact.distribute_forces(A, w, model="qp", **qp_options)
         np.testing.assert_allclose(forces[i, legs], one.forces_world[0], rtol=0, atol=1e-8)
         swing = np.setdiff1d(np.arange(robot.n_legs), legs)
         assert np.all(forces[i, swing] == 0.0)
         assert status[i] == one.status[0]
         np.testing.assert_allclose(residual[i], one.residual_norm[0], rtol=0, atol=1e-9)
+    return forces
+
+
+@pytest.mark.parametrize(
+    "model, mu", [("paper", 0.5), ("qp", 0.5), ("qp", 0.02), ("whole-body", 0.5)]
+)
+def test_forces_over_a_motion_equal_one_public_solve_per_sample(robot, model, mu):
+    motion, terms = _motion_and_terms(robot)
+    forces = _public_solves_per_sample(robot, motion, terms, ForceOptions(model=model, mu=mu))
     if mu == 0.02:  # the cones bind somewhere: a facet of the 4-sided pyramid is reached
         mu_eff = mu * np.cos(np.pi / 4)
         slack = mu_eff * forces[..., 2] - np.max(np.abs(forces[..., :2]), axis=-1)
         support = motion.contact
         assert np.all(slack[support] >= -1e-9)
         assert np.min(slack[support]) < 1e-9
+
+
+@pytest.mark.parametrize("pyramid", ["inner", "outer"])
+@pytest.mark.parametrize("n_facets", [3, 4, 8])
+@pytest.mark.parametrize(("f_min_N", "f_max_N"), [(0.0, np.inf), (9.0, 16.0)])
+def test_cone_options_over_a_motion_equal_the_public_solves(
+    robot, pyramid, n_facets, f_min_N, f_max_N
+):
+    """Every cone option reaches the solves of a motion as it reaches distribute_forces."""
+    motion, terms = _motion_and_terms(robot)
+    mu = 0.015
+    options = ForceOptions(
+        model="qp", mu=mu, n_facets=n_facets, pyramid=pyramid, f_min_N=f_min_N, f_max_N=f_max_N
+    )
+    forces = _public_solves_per_sample(robot, motion, terms, options, step=5)
+    support = motion.contact
+    normal = forces[..., 2][support]
+    mu_eff = mu * (np.cos(np.pi / n_facets) if pyramid == "inner" else 1.0)
+    angles = 2.0 * np.pi * np.arange(n_facets) / n_facets
+    facets = forces[..., 0, None] * np.cos(angles) + forces[..., 1, None] * np.sin(angles)
+    slack = (mu_eff * forces[..., 2] - facets.max(axis=-1))[support]
+    assert np.all(slack >= -1e-7)
+    if np.isfinite(f_max_N):  # both bounds bind somewhere
+        assert normal.min() == pytest.approx(f_min_N, abs=1e-6)
+        assert normal.max() == pytest.approx(f_max_N, abs=1e-6)
+    else:  # a facet of this pyramid binds somewhere
+        assert np.min(slack) < 1e-7
+
+
+def test_forces_over_a_motion_name_a_non_finite_body_acceleration(robot):
+    from dataclasses import replace
+
+    from hexdyn.analysis import distribute_over_motion
+
+    motion, terms = _motion_and_terms(robot)
+    acceleration = motion.body.acceleration_world.copy()
+    acceleration[4, 2] = np.nan
+    bad = replace(motion, body=motion.body._replace(acceleration_world=acceleration))
+    for model in ("paper", "qp"):
+        with pytest.raises(
+            InputError, match=r"motion.body.acceleration_world contains NaN or inf \(sample 4"
+        ):
+            distribute_over_motion(
+                robot, bad, terms, slice(0, len(motion.t)), ForceOptions(model=model)
+            )
 
 
 def test_forces_over_a_motion_reject_non_finite_kinematics(robot):

@@ -642,3 +642,100 @@ def test_compiled_residuals_violations_and_scatter_equal_numpy(rng):
     np.testing.assert_array_equal(out, expected_out)
     scatter_feet(out, rows[:0], legs, values[:0])  # no sample: nothing written
     np.testing.assert_array_equal(out, expected_out)
+
+
+# --------------------------------------------------------------------------- regularized solve
+def _normal_equations(A, w, regularization):
+    """``(A^T A + reg I) f = A^T w`` solved by NumPy, (N, 3k)."""
+    At = np.swapaxes(A, -1, -2)
+    P = At @ A + regularization * np.eye(A.shape[-1])
+    return np.linalg.solve(P, (At @ w[..., None]))[..., 0]
+
+
+def test_regularized_forces_solve_the_normal_equations(rng):
+    A = rng.normal(size=(20, 6, 9))
+    A[:4, :, 3:] = 0.0  # one foot: A A^T singular, A^T A + reg I is not
+    w = rng.normal(size=(20, 6))
+    for reg in (1e-6, 1e-2):
+        forces = contact.regularized_forces(A, w, reg)
+        assert forces.shape == (20, 3, 3)
+        np.testing.assert_allclose(
+            forces.reshape(20, 9), _normal_equations(A, w, reg), rtol=1e-7, atol=1e-9
+        )
+    one = contact.regularized_forces(A[7], w[7], 1e-3)
+    np.testing.assert_allclose(one.ravel(), _normal_equations(A[7], w[7], 1e-3), rtol=1e-9)
+    with pytest.raises(ParameterError, match="regularization must be finite and > 0"):
+        contact.regularized_forces(A, w, 0.0)
+
+
+def test_regularized_forces_where_cholesky_fails_to_rounding(rng):
+    """A A^T + reg I whose Cholesky meets a zero pivot: the fallback still solves it."""
+    from hexdyn.force_kernel import gram_solve
+
+    A = rng.normal(size=(4, 6, 3))
+    A[:2] = 0.0
+    A[:2, 0, 0] = A[:2, 1, 0] = 1.0  # two equal rows: A A^T + reg I rounds to singular
+    A[:2, 2, 1] = 1.0
+    A[:2, 3, 2] = 2.0
+    A[:2, 4, 1] = 3.0
+    w = rng.normal(size=(4, 6))
+    reg = 1e-20  # far below the rounding of A A^T
+    _, factored = gram_solve(A, w, reg)
+    assert not factored[:2].any()  # the fallback is reached for these samples
+    forces = contact.regularized_forces(A, w, reg)
+    # A has full column rank, so the primal normal equations are well conditioned
+    np.testing.assert_allclose(forces.reshape(4, 3), _normal_equations(A, w, reg), rtol=1e-9)
+
+
+# --------------------------------------------------------------------------- cone options
+@pytest.mark.parametrize("pyramid", ["inner", "outer"])
+@pytest.mark.parametrize("n_facets", [3, 4, 8])
+def test_cone_options_hold_the_validated_options(pyramid, n_facets):
+    cones = contact.cone_options(
+        3, mu=[0.4, 0.5, 0.6], n_facets=n_facets, pyramid=pyramid, f_min_N=1.0, f_max_N=20.0
+    )
+    factor = np.cos(np.pi / n_facets) if pyramid == "inner" else 1.0
+    np.testing.assert_allclose(cones.mu_eff, np.array([0.4, 0.5, 0.6]) * factor, rtol=1e-15)
+    np.testing.assert_array_equal(cones.normals, np.tile([0.0, 0.0, 1.0], (3, 1)))
+    np.testing.assert_array_equal(cones.f_min, np.full(3, 1.0))
+    np.testing.assert_array_equal(cones.f_max, np.full(3, 20.0))
+    assert cones.n_facets == n_facets and cones.regularization == 1e-6
+    assert cones.solver == contact.default_force_solver()
+    assert cones.k == 3
+
+
+@pytest.mark.parametrize(
+    ("options", "error", "match"),
+    [
+        ({"mu": None}, ParameterError, r"needs a friction coefficient mu > 0"),
+        ({"mu": 0.5, "n_facets": 2}, ParameterError, r"n_facets must be an integer >= 3"),
+        ({"mu": 0.5, "pyramid": "round"}, InputError, r"unknown pyramid 'round'"),
+        ({"mu": 0.5, "f_min_N": 3.0, "f_max_N": 1.0}, ParameterError, r"f_max_N must be >="),
+        ({"mu": 0.5, "normals": [[0, 0, 1.0]] * 2}, InputError, r"normals must have 3 rows"),
+        ({"mu": 0.5, "solver": "nope"}, SolverError, r"unknown QP solver 'nope'"),
+    ],
+)
+def test_cone_options_raise_what_distribute_forces_raises(options, error, match):
+    _, A, w = tripod_problem()
+    with pytest.raises(error, match=match):
+        contact.cone_options(3, **options)
+    with pytest.raises(error, match=match):
+        contact.distribute_forces(A, w, model="qp", **options)
+
+
+def test_distribute_validated_equals_distribute_forces():
+    rng = np.random.default_rng(5)
+    feet = tripod_feet(0.0)
+    com = rng.uniform(-0.08, 0.08, (30, 3))
+    A = contact.contact_map(np.broadcast_to(feet, (30, 3, 3)), com)
+    w = contact.paper_body_wrench(MASS_KG, com, rng.normal(0, 3.0, (30, 3)), com)
+    for kwargs in ({"mu": 0.05, "pyramid": "outer", "n_facets": 6, "f_max_N": 18.0}, {}):
+        model = "qp" if kwargs else "paper"
+        cones = contact.cone_options(3, **kwargs) if kwargs else None
+        batch = contact.distribute_validated(A, w, cones, fast=True)
+        public = contact.distribute_forces(A, w, model=model, **kwargs)
+        np.testing.assert_array_equal(batch.forces_world, public.forces_world)
+        np.testing.assert_array_equal(batch.status, public.status)
+        assert batch.model == model
+    with pytest.raises(InputError, match=r"cones are for 3 contacts, A has 2"):
+        contact.distribute_validated(A[..., :6], w, contact.cone_options(3, mu=0.5), fast=True)

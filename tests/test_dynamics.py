@@ -392,3 +392,90 @@ def test_fast_equals_reference_on_a_perturbed_tree(robot):
         np.testing.assert_allclose(
             getattr(fast, field), getattr(reference, field), rtol=0, atol=1e-9
         )
+
+
+# --------------------------------------------------------------------------- J^T f checks
+def _run_isolated(code):
+    """Run ``code`` in a fresh interpreter (a crash there cannot take the test run down)."""
+    import subprocess
+    import sys
+
+    return subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=False
+    )
+
+
+@pytest.mark.parametrize(
+    ("forces", "match"),
+    [
+        ("np.ones((n, 2, 3))", r"foot_forces must have shape \(20, 6, 3\).*got \(20, 2, 3\)"),
+        ("np.ones((3, 6, 3))", r"foot_forces must have shape \(20, 6, 3\).*got \(3, 6, 3\)"),
+        ("np.ones((n, 6))", r"foot_forces must have shape \(20, 6, 3\).*got \(20, 6\)"),
+        ("np.full((n, 6, 3), np.nan)", r"foot_forces contains NaN or inf"),
+    ],
+)
+def test_jacobian_transpose_times_checks_the_forces(forces, match):
+    code = (
+        "import numpy as np, hexdyn\n"
+        "from hexdyn.dynamics import compute_dynamics_terms\n"
+        "from hexdyn.errors import InputError\n"
+        "robot = hexdyn.load_robot()\n"
+        "rng = np.random.default_rng(7)\n"
+        "q = np.tile(robot.neutral_configuration(), (20, 1))\n"
+        "v = rng.normal(size=(20, robot.model.nv)); a = rng.normal(size=(20, robot.model.nv))\n"
+        "for method in ('fast', 'reference'):\n"
+        "    terms = compute_dynamics_terms(robot, q, v, a, method=method, n_threads=None)\n"
+        "    n = terms.n_samples\n"
+        "    try:\n"
+        f"        terms.jacobian_transpose_times({forces})\n"
+        "        print(method, 'no error')\n"
+        "    except InputError as exc:\n"
+        "        print(method, 'InputError', exc)\n"
+    )
+    result = _run_isolated(code)
+    assert result.returncode == 0, result.stderr[-2000:]
+    lines = result.stdout.splitlines()
+    assert [line.split()[0] for line in lines] == ["fast", "reference"]
+    import re
+
+    for line in lines:
+        assert "InputError" in line and re.search(match, line), line
+
+
+def test_block_transpose_times_refuses_columns_beyond_nv():
+    code = (
+        "import numpy as np, hexdyn\n"
+        "from hexdyn.dynamics import compute_dynamics_terms\n"
+        "from hexdyn.errors import InputError\n"
+        "robot = hexdyn.load_robot()\n"
+        "q = np.tile(robot.neutral_configuration(), (20, 1))\n"
+        "v = np.zeros((20, robot.model.nv))\n"
+        "blocks = compute_dynamics_terms(robot, q, v, v).foot_jacobian_blocks\n"
+        "for nv in (5, 23):\n"
+        "    try:\n"
+        "        blocks.transpose_times(np.ones((20, 6, 3)), nv)\n"
+        "        print('no error')\n"
+        "    except InputError as exc:\n"
+        "        print('InputError', exc)\n"
+    )
+    result = _run_isolated(code)
+    assert result.returncode == 0, result.stderr[-2000:]
+    lines = result.stdout.splitlines()
+    assert len(lines) == 2
+    assert all(line.startswith("InputError") and "column 23" in line for line in lines), lines
+    assert "nv = 5" in lines[0] and "nv = 23" in lines[1]
+
+
+def test_foot_jacobian_blocks_refuse_bad_column_indices(robot):
+    rng = np.random.default_rng(3)
+    blocks = compute_dynamics_terms(robot, *random_states(robot, 20, rng)).foot_jacobian_blocks
+    columns = blocks.joint_columns.copy()
+    columns[0, 0] = -2
+    with pytest.raises(InputError, match=r"column indices must be >= -1"):
+        dataclasses.replace(blocks, joint_columns=columns)
+
+
+def test_a_model_without_joints_uses_pinocchio():
+    empty = pin.Model()
+    assert dynamics._kinematic_tree(empty) is None
+    assert dynamics._rnea_tree(empty) is None

@@ -69,3 +69,84 @@ def test_margins_of_a_contact_group_equal_one_hull_per_sample(k):
     for i in range(n):
         expected = stability_margin(com[i, :2], feet[i, :k, :2])
         assert margins[i] == pytest.approx(expected, abs=1e-12)
+
+
+def _random_support(n=6, seed=0):
+    rng = np.random.default_rng(seed)
+    com = rng.uniform(-0.1, 0.1, (n, 3))
+    feet = rng.uniform(-0.3, 0.3, (n, 6, 3))
+    return com, feet, np.ones((n, 6), dtype=bool)
+
+
+def test_margins_of_a_non_finite_centre_of_mass_are_nan():
+    from hexdyn.analysis import support_margins
+
+    com, feet, contact = _random_support()
+    com[1, 0] = np.nan
+    margins = support_margins(com, feet, contact)
+    expected = stability_over_time(np.arange(6.0), com, feet, contact).margin_m
+    assert np.isnan(expected[1])  # the one-hull-per-sample margin
+    np.testing.assert_allclose(margins, expected, rtol=0, atol=1e-12)  # NaN where it is NaN
+
+
+@pytest.mark.parametrize(
+    "where", [("com", (2, 0), np.inf), ("feet", (3, 4, 1), np.nan), ("feet", (4, 0, 0), -np.inf)]
+)
+def test_margins_of_non_finite_support_are_nan(where):
+    from hexdyn.analysis import support_margins
+
+    com, feet, contact = _random_support()
+    name, index, value = where
+    (com if name == "com" else feet)[index] = value
+    margins = support_margins(com, feet, contact)
+    bad = index[0]
+    assert np.isnan(margins[bad])
+    good = np.arange(6) != bad
+    for i in np.flatnonzero(good):
+        assert margins[i] == pytest.approx(stability_margin(com[i, :2], feet[i, :, :2]), abs=1e-12)
+
+
+def test_margins_ignore_what_they_do_not_read():
+    """Heights, swing feet and the feet of a sample with no support do not make NaN."""
+    from hexdyn.analysis import support_margins
+
+    com, feet, contact = _random_support()
+    com[0, 2] = np.nan  # a height
+    feet[1, 2, 2] = np.nan
+    contact[2, 5] = False
+    feet[2, 5, 0] = np.nan  # a swing foot
+    contact[3] = False
+    com[3, 0] = np.nan  # no foot down: -inf, as one hull per sample gives
+    margins = support_margins(com, feet, contact)
+    expected = stability_over_time(np.arange(6.0), com, feet, contact).margin_m
+    np.testing.assert_allclose(margins, expected, rtol=0, atol=1e-12)
+    assert margins[3] == -np.inf
+
+
+@pytest.mark.parametrize(
+    ("case", "match"),
+    [
+        ("com_xy", r"com_world must have shape \(N, 3\), got \(6, 2\)"),
+        ("few_legs", r"contact must have shape \(6, 4\).*\(6, 4, 3\), got \(6, 6\)"),
+        ("few_samples", r"foot_positions_world must have shape .*\(6, n_legs, 3\).*\(5, 6, 3\)"),
+        ("contact", r"contact must have shape \(6, 6\).*got \(6, 4\)"),
+        ("groups", r"groups name sample 6 or leg 6"),
+    ],
+)
+def test_margins_check_their_shapes(case, match):
+    from hexdyn.analysis import contact_groups, support_margins
+
+    com, feet, contact = _random_support()
+    groups = None
+    if case == "com_xy":
+        com = com[:, :2]
+    elif case == "few_legs":
+        feet = feet[:, :4]
+    elif case == "few_samples":
+        feet = feet[:5]
+    elif case == "contact":
+        contact = contact[:, :4]
+    else:
+        groups = contact_groups(np.ones((7, 7), dtype=bool))
+    with pytest.raises(InputError, match=match):
+        support_margins(com, feet, contact, groups=groups)

@@ -357,3 +357,62 @@ def test_pinocchio_failure_is_a_model_error(robot, batch, monkeypatch):
     monkeypatch.setattr(pin, "rnea", broken)
     with pytest.raises(ModelError, match=r"Pinocchio failed .*boom"):
         joint_torques(robot, q, v, a, forces)
+
+
+def _kernel_signatures():
+    from hexdyn import torque_kernel
+
+    return [
+        *torque_kernel._split_kernel.signatures,
+        *torque_kernel._add_transpose_times_kernel.signatures,
+    ]
+
+
+def test_float32_and_fortran_inputs_give_the_float64_torques(robot):
+    """Single-precision, Fortran-ordered terms and forces: computed as their float64 values."""
+    import dataclasses
+
+    rng = np.random.default_rng(11)
+    q, v, a = random_states(robot, 40, rng)
+    terms = compute_dynamics_terms(robot, q, v, a)
+    blocks = terms.foot_jacobian_blocks
+    assert blocks is not None  # the compiled kinematics' blocks are used
+    shift = 2.0**14  # a large M qdd cancelled by G: float32 sums would lose the torques
+    single = {
+        "inertial": np.asfortranarray(terms.inertial + shift).astype(np.float32),
+        "nonlinear_h": terms.nonlinear_h.astype(np.float32),
+        "gravity": np.asfortranarray(terms.gravity - shift).astype(np.float32),
+        "rnea": terms.rnea.astype(np.float32),
+    }
+    single_blocks = dataclasses.replace(
+        blocks,
+        joints=np.asfortranarray(blocks.joints).astype(np.float32),
+        base=blocks.base.astype(np.float32),
+        joint_columns=blocks.joint_columns.astype(np.int32),
+    )
+    forces = rng.normal(0.0, 5.0, (40, robot.n_legs, 3)).astype(np.float32)
+    terms32 = dataclasses.replace(
+        terms, **single, foot_jacobians=None, foot_jacobian_blocks=single_blocks
+    )
+    # the same values in float64
+    double_blocks = dataclasses.replace(
+        blocks,
+        joints=single_blocks.joints.astype(float),
+        base=single_blocks.base.astype(float),
+    )
+    terms64 = dataclasses.replace(
+        terms,
+        **{key: value.astype(float) for key, value in single.items()},
+        foot_jacobians=None,
+        foot_jacobian_blocks=double_blocks,
+    )
+    tau32, parts32 = torques_from_terms(robot, terms32, forces)
+    tau64, parts64 = torques_from_terms(robot, terms64, forces.astype(float))
+    assert tau32.dtype == np.float64
+    np.testing.assert_allclose(tau32, tau64, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(parts32.base_residual, parts64.base_residual, rtol=1e-6, atol=1e-9)
+    # and no single-precision or non-contiguous variant of the kernels was compiled
+    for signature in _kernel_signatures():
+        for arg in signature:
+            if hasattr(arg, "dtype"):
+                assert str(arg.dtype) in ("float64", "int64") and arg.layout == "C", signature

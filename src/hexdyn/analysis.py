@@ -23,13 +23,11 @@ import numpy as np
 
 from hexdyn.contact import (
     STATUS_NAMES,
-    _Cones,
-    _distribute_checked,
-    _solver_settings,
+    ConeOptions,
     check_force_options,
+    cone_options,
     distribute_forces,
-    effective_friction,
-    paper_body_wrench,
+    distribute_validated,
     resolve_force_solver,
 )
 from hexdyn.dynamics import METHODS, DynamicsTerms, compute_dynamics_terms
@@ -89,6 +87,25 @@ class ForceOptions:
             )
             object.__setattr__(self, "solver", resolve_force_solver(self.solver))
 
+    def cones(self, k: int) -> ConeOptions | None:
+        """The validated cone options of k contacts (+z normals), or None for ``"paper"``.
+
+        Built by :func:`hexdyn.contact.cone_options`, as :func:`~hexdyn.contact.distribute_forces`
+        builds them from the same options.
+        """
+        if self.model == "paper":
+            return None
+        return cone_options(
+            k,
+            mu=self.mu,
+            n_facets=self.n_facets,
+            pyramid=self.pyramid,
+            f_min_N=self.f_min_N,
+            f_max_N=self.f_max_N,
+            regularization=self.regularization,
+            solver=self.solver,
+        )
+
 
 def _paper_wrench(robot: Robot, motion: Motion, rows: slice) -> tuple[np.ndarray, np.ndarray]:
     """Reference points (the body's centre) and the body wrench of eq. 11, (n, 3), (n, 6).
@@ -107,9 +124,20 @@ def _paper_wrench(robot: Robot, motion: Motion, rows: slice) -> tuple[np.ndarray
     wrench = np.zeros((len(body), 6))
     np.multiply(mass, acc - gravity, out=wrench[:, :3])
     if not (np.isfinite(wrench).all() and np.isfinite(body).all()):
-        # the checked path names the offending input
-        wrench = paper_body_wrench(mass, body, acc, body, gravity_world=tuple(gravity))
+        for name, values in (("position_world", body), ("acceleration_world", acc)):
+            _check_finite_rows(values, f"motion.body.{name}", rows.start or 0)
     return body, wrench
+
+
+def _check_finite_rows(values: np.ndarray, name: str, first_sample: int) -> None:
+    """InputError naming the first sample of ``values`` (n, 3) that holds NaN or inf."""
+    bad = ~np.isfinite(values).all(axis=1)
+    if bad.any():
+        sample = first_sample + int(np.argmax(bad))
+        raise InputError(
+            f"{name} contains NaN or inf (sample {sample}: {values[int(np.argmax(bad))]}); "
+            "plan the motion with hexdyn.motion.plan_motion or give finite values"
+        )
 
 
 def contact_groups(contact: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -163,16 +191,54 @@ def support_margins(
         foot_positions_world: (N, n_legs, 3) foot positions, m, world frame.
         contact: (N, n_legs) bool, True where the foot supports.
         groups: ``contact_groups(contact)`` when already computed.
+
+    Returns:
+        (N,) margins, m; NaN where the (x, y) of the centre of mass or of a support foot is
+        NaN or inf.
+
+    Raises:
+        InputError: the shapes do not agree, or ``groups`` names samples or legs beyond them.
     """
     from hexdyn.stability_kernel import support_margins_of_group
 
-    margin = np.full(len(com_world), -np.inf)
+    down = np.asarray(contact, dtype=bool)
+    n = _check_margin_inputs(com_world, foot_positions_world, down)
+    margin = np.full(n, -np.inf)
     if groups is None:
-        groups = contact_groups(np.asarray(contact, dtype=bool))
+        groups = contact_groups(down)
     for legs, rows in groups:
         if legs.size:
+            if rows.size and (rows.max() >= n or legs.max() >= down.shape[1]):
+                raise InputError(
+                    f"groups name sample {rows.max()} or leg {legs.max()}, beyond the {n} "
+                    f"samples and {down.shape[1]} legs of contact; pass "
+                    "groups=contact_groups(contact) or None"
+                )
             support_margins_of_group(com_world, foot_positions_world, rows, legs, margin)
     return margin
+
+
+def _check_margin_inputs(com: np.ndarray, feet: np.ndarray, contact: np.ndarray) -> int:
+    """The number of samples N of :func:`support_margins`'s inputs, or InputError.
+
+    Raises:
+        InputError: com not (N, 3), feet not (N, n_legs, 3) or contact not (N, n_legs).
+    """
+    n = np.shape(com)[0] if np.ndim(com) else 0
+    if np.shape(com) != (n, 3):
+        raise InputError(f"com_world must have shape (N, 3), got {np.shape(com)}")
+    n_legs = np.shape(feet)[1] if np.ndim(feet) == 3 else 0
+    if np.shape(feet) != (n, n_legs, 3):
+        raise InputError(
+            f"foot_positions_world must have shape (N, n_legs, 3) = ({n}, n_legs, 3) with "
+            f"N = {n} of com_world, got {np.shape(feet)}"
+        )
+    if contact.shape != (n, n_legs):
+        raise InputError(
+            f"contact must have shape ({n}, {n_legs}), the (N, n_legs) of "
+            f"foot_positions_world {np.shape(feet)}, got {contact.shape}"
+        )
+    return n
 
 
 def distribute_over_motion(
@@ -207,6 +273,7 @@ def distribute_over_motion(
     else:
         reference, wrench_all = _paper_wrench(robot, motion, rows)
         feet = terms.foot_positions_world
+    cones: dict[int, ConeOptions | None] = {}  # by number of contacts
     for legs, sel in contact_groups(contact) if groups is None else groups:
         if legs.size == 0:
             status[sel] = STATUS_NAMES.index("unbalanced")
@@ -217,34 +284,16 @@ def distribute_over_motion(
         else:
             maps = contact_maps(feet, reference, sel, legs)  # (s, 6, 3k)
         wrench = wrench_all[sel]
-        if maps.shape[1] != 6 or not (np.isfinite(maps).all() and np.isfinite(wrench).all()):
+        if not (np.isfinite(maps).all() and np.isfinite(wrench).all()):
             # the checked path says what is wrong
             distribute_forces(maps, wrench, model="paper")
-        batch = _distribute_checked(maps, wrench, _cones(options, legs.size), fast=options.fast)
+        if legs.size not in cones:
+            cones[legs.size] = options.cones(legs.size)
+        batch = distribute_validated(maps, wrench, cones[legs.size], fast=options.fast)
         scatter_feet(forces, sel, legs, batch.forces_world)
         status[sel] = batch.status
         residual[sel] = batch.residual_norm
     return forces, status, residual
-
-
-def _cones(options: ForceOptions, k: int) -> _Cones | None:
-    """The validated cone options of k contacts, or None for the ``"paper"`` model."""
-    if options.model == "paper":
-        return None
-    mu_eff = effective_friction(np.full(k, float(options.mu)), options.n_facets, options.pyramid)
-    solver = str(options.solver)
-    normals = np.zeros((k, 3))
-    normals[:, 2] = 1.0  # +z, world frame
-    return _Cones(
-        normals=normals,
-        mu_eff=mu_eff,
-        f_min=np.full(k, float(options.f_min_N)),
-        f_max=np.full(k, float(options.f_max_N)),
-        n_facets=int(options.n_facets),
-        regularization=float(options.regularization),
-        solver=solver,
-        settings=_solver_settings(solver, None),
-    )
 
 
 def analyze(
@@ -278,9 +327,10 @@ def analyze(
         chunk_size: samples per chunk of the dynamics and force stages (bounds memory).
         method: ``"fast"`` or ``"reference"``: the planner (every leg's phases together, or
             one phase at a time; :func:`~hexdyn.motion.plan_motion`), the dynamics terms
-            (batched and vectorised, or CRBA and frame Jacobians sample by sample;
-            :func:`~hexdyn.dynamics.compute_dynamics_terms`) and the stability margins (all
-            samples of a contact pattern at once, or one convex hull per sample). Both give
+            (the compiled kernel of :mod:`hexdyn.dynamics_kernel`, or CRBA and frame Jacobians
+            sample by sample; :func:`~hexdyn.dynamics.compute_dynamics_terms`) and the
+            stability margins (all samples of a contact pattern at once, or one convex hull per
+            sample). Both give
             the same results to rounding; the force distribution's own fast path is
             ``ForceOptions.fast``.
         progress: called with a short message as each stage and chunk finishes.

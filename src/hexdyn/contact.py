@@ -17,7 +17,9 @@ Two models:
 :func:`distribute_forces` runs either model over a batch of samples. For ``"qp"`` it solves the
 regularized least squares in closed form for every sample (that is the QP's unconstrained
 optimum) and calls the QP solver only for the samples whose closed-form forces violate a
-constraint.
+constraint. Batch loops that have validated their inputs once call
+:func:`distribute_validated` with the :class:`ConeOptions` of :func:`cone_options` (the same
+option handling :func:`distribute_forces` uses) and skip the per-call checks.
 
 Layout of the decision vector: ``f = forces.ravel()``, i.e. ``[f_1x, f_1y, f_1z, f_2x, ...]``
 for contacts 1..k. Wrenches are ``[force (N); moment (N·m) about the reference point]``.
@@ -299,7 +301,7 @@ def _per_contact(value: Any, name: str, k: int) -> np.ndarray:
         raise ParameterError(
             name, value, f"{name} must be a scalar or have shape ({k},), got {array.shape}"
         )
-    return np.broadcast_to(array, (k,)).copy()
+    return np.full(k, array) if array.ndim == 0 else array.copy()
 
 
 def _check_mu(mu: Any, k: int) -> np.ndarray:
@@ -307,7 +309,7 @@ def _check_mu(mu: Any, k: int) -> np.ndarray:
     if mu is None:
         raise ParameterError("mu", mu, "the 'qp' model needs a friction coefficient mu > 0")
     mu_k = _per_contact(mu, "mu", k)
-    if not np.all(np.isfinite(mu_k) & (mu_k > 0.0)):
+    if not (np.isfinite(mu_k) & (mu_k > 0.0)).all():
         raise ParameterError(
             "mu", mu, f"mu must be finite and > 0 (typically 0.3 to 1.0), got {mu}"
         )
@@ -318,13 +320,13 @@ def _check_bounds(f_min_N: Any, f_max_N: Any, k: int) -> tuple[np.ndarray, np.nd
     """Normal-force bounds (k,), ``0 <= f_min <= f_max`` (f_max may be inf)."""
     lo = _per_contact(f_min_N, "f_min_N", k)
     hi = _per_contact(f_max_N, "f_max_N", k)
-    if not np.all(np.isfinite(lo) & (lo >= 0.0)):
+    if not (np.isfinite(lo) & (lo >= 0.0)).all():
         raise ParameterError(
             "f_min_N",
             f_min_N,
             f"f_min_N must be finite and >= 0 N (a foot cannot pull), got {f_min_N}",
         )
-    if np.any(np.isnan(hi)) or np.any(hi < lo):
+    if np.isnan(hi).any() or (hi < lo).any():
         raise ParameterError(
             "f_max_N",
             f_max_N,
@@ -379,7 +381,9 @@ def check_force_options(
 def _check_normals(normals: Any, k: int, max_batch_dims: int) -> np.ndarray:
     """Unit normals, shape (..., k, 3); default +z."""
     if normals is None:
-        return np.tile([0.0, 0.0, 1.0], (k, 1))
+        up = np.zeros((k, 3))
+        up[:, 2] = 1.0
+        return up
     n = _vectors(normals, "normals", max_batch_dims)
     if n.ndim >= 2 and n.shape[-2] != k:
         raise InputError(f"normals must have {k} rows (one a contact), got shape {n.shape}")
@@ -608,18 +612,30 @@ def _regularized_solve(A: np.ndarray, w: np.ndarray, regularization: float) -> n
     """``A^T (A A^T + reg I)^-1 w`` batched: (N, 3k), factored in compiled code.
 
     ``A A^T + reg I`` is positive definite (reg > 0): Cholesky, sample by sample
-    (:func:`hexdyn.force_kernel.gram_solve`); LU for any sample whose factorisation fails
-    to rounding.
+    (:func:`hexdyn.force_kernel.gram_solve`). Where a pivot rounds to zero or below (a rank
+    deficient ``A`` with ``reg`` below the rounding of ``A A^T``), the sample is solved from
+    the singular values of ``A`` instead (:func:`_regularized_svd_solve`).
     """
     from hexdyn.force_kernel import gram_solve
 
     x, factored = gram_solve(A, w, regularization)
     if not np.all(factored):
         bad = np.flatnonzero(~factored)
-        M = A[bad] @ np.swapaxes(A[bad], -1, -2) + regularization * np.eye(A.shape[-2])
-        lam = np.linalg.solve(M, w[bad][..., None])
-        x[bad] = (np.swapaxes(A[bad], -1, -2) @ lam)[..., 0]
+        x[bad] = _regularized_svd_solve(A[bad], w[bad], regularization)
     return x
+
+
+def _regularized_svd_solve(A: np.ndarray, w: np.ndarray, regularization: float) -> np.ndarray:
+    """``A^T (A A^T + reg I)^-1 w = V diag(s / (s^2 + reg)) U^T w``, (N, 3k), for any finite A.
+
+    Args:
+        A: (N, r, c) matrices.
+        w: (N, r) right-hand sides.
+        regularization: reg > 0.
+    """
+    u, s, vt = np.linalg.svd(A, full_matrices=False)
+    coefficients = s / (s * s + regularization) * np.einsum("nrm,nr->nm", u, w)
+    return np.einsum("nmc,nm->nc", vt, coefficients)
 
 
 # --------------------------------------------------------------------------------------------
@@ -1095,29 +1111,22 @@ def distribute_forces(
     """
     _choice(model, "model", FORCE_MODELS)
     A, w, _ = _check_system(A, w)
-    k = A.shape[-1] // 3
     cones = None
     if model == "qp":
-        _check_cone_options(n_facets, pyramid, regularization)
-        mu_eff = effective_friction(_check_mu(mu, k), int(n_facets), pyramid)
-        f_min, f_max = _check_bounds(f_min_N, f_max_N, k)
-        unit_normals = _check_normals(normals, k, 2)
-        if unit_normals.ndim == 3 and unit_normals.shape[0] != A.shape[0]:
-            raise InputError(
-                f"normals {unit_normals.shape} and A {A.shape} have different numbers of samples"
-            )
-        name = resolve_force_solver(solver)
-        cones = _Cones(
-            unit_normals,
-            mu_eff,
-            f_min,
-            f_max,
-            int(n_facets),
-            float(regularization),
-            name,
-            _solver_settings(name, solver_settings),
+        cones = cone_options(
+            A.shape[-1] // 3,
+            mu=mu,
+            normals=normals,
+            n_facets=n_facets,
+            pyramid=pyramid,
+            f_min_N=f_min_N,
+            f_max_N=f_max_N,
+            regularization=regularization,
+            solver=solver,
+            solver_settings=solver_settings,
+            n_samples=A.shape[0],
         )
-    batch = _distribute_checked(
+    batch = distribute_validated(
         A, w, cones, fast=fast, balance_atol=balance_atol, balance_rtol=balance_rtol
     )
     if strict:
@@ -1125,9 +1134,9 @@ def distribute_forces(
     return batch
 
 
-@dataclass(frozen=True)
-class _Cones:
-    """The validated options of the ``"qp"`` model (see :func:`distribute_forces`).
+@dataclass(frozen=True, eq=False)
+class ConeOptions:
+    """The validated options of the ``"qp"`` model for k contacts, from :func:`cone_options`.
 
     Attributes:
         normals: (k, 3) or (N, k, 3) unit contact normals, world frame.
@@ -1137,7 +1146,9 @@ class _Cones:
         n_facets: facets of each pyramid, >= 3.
         regularization: weight of ``||f||^2`` in the cost, > 0.
         solver: name of an installed QP solver.
-        settings: the settings of each attempt of the solver (:func:`_solver_settings`).
+        settings: the settings of each attempt of the solver: the defaults of
+            :data:`SOLVER_SETTINGS` with the caller's overrides, or else a retry with
+            :data:`SOLVER_RETRY_SETTINGS`.
     """
 
     normals: np.ndarray
@@ -1149,32 +1160,114 @@ class _Cones:
     solver: str
     settings: tuple[dict[str, Any], ...]
 
+    @property
+    def k(self) -> int:
+        """Number of contacts."""
+        return int(self.mu_eff.shape[0])
 
-def _distribute_checked(
+
+def cone_options(
+    k: int,
+    *,
+    mu: Any = None,
+    normals: Any = None,
+    n_facets: int = 4,
+    pyramid: str = "inner",
+    f_min_N: Any = 0.0,
+    f_max_N: Any = np.inf,
+    regularization: float = 1e-6,
+    solver: str | None = None,
+    solver_settings: Mapping[str, Any] | None = None,
+    n_samples: int | None = None,
+) -> ConeOptions:
+    """Validate the ``"qp"`` model's options for k contacts, as :func:`distribute_forces` does.
+
+    Args:
+        k: number of contacts, >= 1.
+        mu: friction coefficient, > 0, scalar or (k,).
+        normals: (3,), (k, 3) or (N, k, 3) contact normals, world frame; default +z.
+        n_facets: facets of each friction pyramid, >= 3.
+        pyramid: ``"inner"`` or ``"outer"`` (see :func:`effective_friction`).
+        f_min_N: lower bound of the normal forces, N, >= 0; scalar or (k,).
+        f_max_N: upper bound of the normal forces, N, may be inf; scalar or (k,).
+        regularization: weight of ``||f||^2`` in the QP cost, > 0.
+        solver: QP solver name; ``None`` for :func:`default_force_solver`.
+        solver_settings: settings passed to the solver, over :data:`SOLVER_SETTINGS` (then
+            no retry with :data:`SOLVER_RETRY_SETTINGS`).
+        n_samples: when given, the number N that batched (N, k, 3) normals must have.
+
+    Returns:
+        The :class:`ConeOptions`, for :func:`distribute_validated`.
+
+    Raises:
+        InputError: bad normals, unknown pyramid.
+        ParameterError: mu, n_facets, bounds or regularization out of range.
+        SolverError: unknown or missing solver.
+    """
+    _check_cone_options(n_facets, pyramid, regularization)
+    mu_eff = effective_friction(_check_mu(mu, k), int(n_facets), pyramid)
+    f_min, f_max = _check_bounds(f_min_N, f_max_N, k)
+    unit_normals = _check_normals(normals, k, 2)
+    if n_samples is not None and unit_normals.ndim == 3 and unit_normals.shape[0] != n_samples:
+        raise InputError(
+            f"normals {unit_normals.shape} and A ({n_samples}, 6, {3 * k}) have different "
+            "numbers of samples"
+        )
+    name = resolve_force_solver(solver)
+    return ConeOptions(
+        normals=unit_normals,
+        mu_eff=mu_eff,
+        f_min=f_min,
+        f_max=f_max,
+        n_facets=int(n_facets),
+        regularization=float(regularization),
+        solver=name,
+        settings=_solver_settings(name, solver_settings),
+    )
+
+
+def distribute_validated(
     A: np.ndarray,
     w: np.ndarray,
-    cones: _Cones | None,
+    cones: ConeOptions | None,
     *,
-    fast: bool,
+    fast: bool = True,
     balance_atol: float = BALANCE_ATOL,
     balance_rtol: float = BALANCE_RTOL,
 ) -> ForceBatch:
-    """:func:`distribute_forces` of inputs already validated.
+    """:func:`distribute_forces` of inputs already validated: the batch loops' entry point.
+
+    Only the shapes are checked here; the values are not (``A`` and ``w`` must be finite,
+    ``cones`` from :func:`cone_options`).
 
     Args:
         A: (N, 6, 3k) finite contact maps.
         w: (N, 6) finite wrenches, N then N·m.
-        cones: the ``"qp"`` model's options, or None for the ``"paper"`` model.
+        cones: the ``"qp"`` model's options for the k contacts, or None for ``"paper"``.
         fast: skip the solver where the closed form is feasible.
         balance_atol: absolute balance tolerance on ``||A f - w||``.
         balance_rtol: balance tolerance relative to ``||w||``.
 
     Returns:
         The forces (N, k, 3), their status and residuals (no ``strict`` check).
+
+    Raises:
+        InputError: ``A`` is not (N, 6, 3k), ``w`` not (N, 6), or ``cones`` is for another k.
     """
+    n, rows, cols = A.shape if np.ndim(A) == 3 else (0, 0, 0)
+    if rows != 6 or cols % 3 or cols == 0 or np.shape(w) != (n, 6):
+        raise InputError(
+            f"A must have shape (N, 6, 3k) and w (N, 6), got {np.shape(A)} and {np.shape(w)}; "
+            "validate the inputs with distribute_forces"
+        )
+    if cones is not None and cones.k != cols // 3:
+        raise InputError(
+            f"cones are for {cones.k} contacts, A has {cols // 3}; build them with "
+            f"cone_options({cols // 3}, ...)"
+        )
     from hexdyn.force_kernel import residuals
 
-    n, k = A.shape[0], A.shape[-1] // 3
+    k = cols // 3
     A = np.ascontiguousarray(A, dtype=float)
     w = np.ascontiguousarray(w, dtype=float)
     if cones is None:
@@ -1201,7 +1294,7 @@ def _distribute_checked(
 
 
 def _qp_batch(
-    A: np.ndarray, w: np.ndarray, cones: _Cones, fast: bool
+    A: np.ndarray, w: np.ndarray, cones: ConeOptions, fast: bool
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The QP over a batch: forces (N, 3k), which samples were solved, which failed."""
     from hexdyn.force_kernel import violated_rows
@@ -1264,14 +1357,17 @@ __all__ = [
     "STATUS_OPTIMAL",
     "STATUS_SOLVER_FAILED",
     "STATUS_UNBALANCED",
+    "ConeOptions",
     "ForceBatch",
     "ForceProblem",
     "ForceSolution",
     "available_force_solvers",
     "build_force_qp",
+    "cone_options",
     "contact_map",
     "default_force_solver",
     "distribute_forces",
+    "distribute_validated",
     "effective_friction",
     "known_force_solvers",
     "least_squares_forces",

@@ -110,6 +110,31 @@ class FootJacobianBlocks:
                 f"{self.joints.shape}, {self.joint_columns.shape}, {self.base.shape}, "
                 f"{self.base_columns.shape}"
             )
+        columns = np.concatenate([self.joint_columns.ravel(), self.base_columns.ravel()])
+        if columns.size and not np.issubdtype(columns.dtype, np.integer):
+            raise InputError(
+                f"FootJacobianBlocks column indices must be integers, got {columns.dtype}"
+            )
+        if columns.size and int(columns.min()) < -1:
+            raise InputError(
+                "FootJacobianBlocks column indices must be >= -1 (-1 pads a short chain), got "
+                f"{int(columns.min())}"
+            )
+        # the largest v index named, -1 for none: transpose_times and dense need nv above it
+        object.__setattr__(self, "_max_column", int(columns.max()) if columns.size else -1)
+
+    @property
+    def max_column(self) -> int:
+        """The largest v index of a column, -1 if there is none; ``nv`` must exceed it."""
+        return int(self.__dict__["_max_column"])
+
+    def _check_nv(self, nv: int) -> None:
+        """InputError unless every column index is below ``nv``."""
+        if not (isinstance(nv, (int, np.integer)) and nv > self.max_column):
+            raise InputError(
+                f"FootJacobianBlocks name column {self.max_column}, beyond nv = {nv}: pass "
+                "the nv of the model the blocks were computed for"
+            )
 
     def _pairs(self) -> list[tuple[int, int, int, bool]]:
         """(leg, block column, v index, base?) of every real column."""
@@ -120,25 +145,61 @@ class FootJacobianBlocks:
         return out
 
     def dense(self, nv: int) -> np.ndarray:
-        """The full foot Jacobians, (N, n_legs, 3, nv)."""
+        """The full foot Jacobians, (N, n_legs, 3, nv).
+
+        Raises:
+            InputError: a column index is not below ``nv``.
+        """
+        self._check_nv(nv)
         out = np.zeros((self.joints.shape[0], self.joints.shape[1], 3, nv))
         for leg, c, iv, base in self._pairs():
             out[:, leg, :, iv] = (self.base if base else self.joints)[:, leg, :, c]
         return out
 
     def transpose_times(self, foot_forces: np.ndarray, nv: int) -> np.ndarray:
-        """``sum over legs of J_leg^T f_leg``, (N, nv), of foot forces (N, n_legs, 3).
+        """``sum over legs of J_leg^T f_leg``, (N, nv), of foot forces (N, n_legs, 3), N.
 
         Summed sample by sample in compiled code (:mod:`hexdyn.torque_kernel`), over the real
         columns only.
+
+        Raises:
+            InputError: ``foot_forces`` is not (N, n_legs, 3) of these blocks or not finite,
+                or a column index is not below ``nv``.
         """
+        n, n_legs = self.joints.shape[:2]
+        forces = _checked_forces(foot_forces, n, n_legs)
+        self._check_nv(nv)
+        return self._sum_transpose_times(forces, nv)
+
+    def _sum_transpose_times(self, forces: np.ndarray, nv: int) -> np.ndarray:
+        """:meth:`transpose_times` of checked forces (N, n_legs, 3) and ``nv > max_column``."""
         from hexdyn.torque_kernel import add_transpose_times
 
-        out = np.zeros((foot_forces.shape[0], nv))
+        out = np.zeros((forces.shape[0], nv))
         for block, columns in ((self.joints, self.joint_columns), (self.base, self.base_columns)):
             if columns.shape[1]:
-                add_transpose_times(block, columns, foot_forces, out)
+                add_transpose_times(block, columns, forces, out)
         return out
+
+
+def _checked_forces(foot_forces: object, n: int, n_legs: int) -> np.ndarray:
+    """``foot_forces`` as a float (n, n_legs, 3) array of finite values, or InputError."""
+    try:
+        forces = np.asarray(foot_forces, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(
+            f"foot_forces must be a numeric array of shape ({n}, {n_legs}, 3): {exc}"
+        ) from exc
+    if forces.shape != (n, n_legs, 3):
+        raise InputError(
+            f"foot_forces must have shape ({n}, {n_legs}, 3) (N samples, n_legs, xyz), "
+            f"got {forces.shape}"
+        )
+    finite = np.isfinite(forces)
+    if not finite.all():
+        where = tuple(int(i) for i in np.argwhere(~finite)[0])
+        raise InputError(f"foot_forces contains NaN or inf (at index {where})")
+    return forces
 
 
 class _DenseJacobians:
@@ -242,10 +303,9 @@ class DynamicsTerms:
                     "DynamicsTerms.foot_jacobian_blocks must be FootJacobianBlocks of "
                     f"{n} samples and {n_legs} legs"
                 )
-            columns = np.concatenate([blocks.joint_columns.ravel(), blocks.base_columns.ravel()])
-            if columns.size and int(columns.max()) >= nv:
+            if blocks.max_column >= nv:
                 raise InputError(
-                    f"DynamicsTerms.foot_jacobian_blocks name column {int(columns.max())}, "
+                    f"DynamicsTerms.foot_jacobian_blocks name column {blocks.max_column}, "
                     f"beyond nv = {nv}"
                 )
         if self.method not in METHODS:
@@ -277,11 +337,15 @@ class DynamicsTerms:
 
         Args:
             foot_forces: (N, n_legs, 3), N, world frame.
+
+        Raises:
+            InputError: ``foot_forces`` is not (N, n_legs, 3) or holds NaN or inf.
         """
+        forces = _checked_forces(foot_forces, self.n_samples, self.n_legs)
         blocks = self.foot_jacobian_blocks
-        if blocks is not None:
-            return blocks.transpose_times(foot_forces, self.nv)
-        return np.einsum("nlkv,nlk->nv", self.foot_jacobians, foot_forces)
+        if blocks is not None:  # their columns were checked against nv on construction
+            return blocks._sum_transpose_times(forces, self.nv)
+        return np.einsum("nlkv,nlk->nv", self.foot_jacobians, forces)
 
     def foot_jacobian_columns(self, start: int, stop: int) -> np.ndarray:
         """The columns ``start:stop`` of every foot Jacobian, (N, n_legs, 3, stop - start).
@@ -512,10 +576,13 @@ def _kinematic_tree(model: pin.Model) -> tuple[int, ...] | None:
     """Per joint 1..njoints-1, its code in the compiled kernel; None if a joint has none.
 
     Codes: the axis index 0, 1 or 2 of a revolute joint about a coordinate axis of its frame,
-    ``_FREE_FLYER`` for a free-flyer child of the universe. Kept per model.
+    ``_FREE_FLYER`` for a free-flyer child of the universe. None too for a model without
+    joints (the kernel needs at least one body). Kept per model.
     """
 
     def make() -> tuple[int, ...] | None:
+        if model.njoints <= 1:  # no joint: nothing for the kernel to walk
+            return None
         codes = []
         for j in range(1, model.njoints):
             kind = model.joints[j].shortname()

@@ -13,12 +13,21 @@ cached on disk):
 * :func:`contact_maps`, :func:`transposed_blocks`: the matrices ``A`` of some feet of some
   samples, built without intermediate arrays;
 * :func:`scatter_feet`: per-foot results written back into an (N, n_legs, 3) array.
+
+Every wrapper converts its inputs to C-contiguous float64 (int64 for indices) arrays, so that
+each kernel has one compiled variant and computes in double precision. They check no index:
+the sample and foot indices given to :func:`contact_maps`, :func:`transposed_blocks` and
+:func:`scatter_feet` must lie within the arrays (the callers take them from
+:func:`hexdyn.analysis.contact_groups` of the same arrays), and the shapes must agree as
+documented; an index out of range reads or writes outside the arrays.
 """
 
 from __future__ import annotations
 
 import numba
 import numpy as np
+
+from hexdyn.errors import InputError
 
 #: Samples factored together by :func:`gram_solve` (its temporaries stay in the L1/L2 cache).
 _GRAM_BLOCK = 64
@@ -220,6 +229,7 @@ def residuals(
         ``residual`` (N, r), ``residual_norm`` (N,) and ``balanced`` (N,) bool,
         ``residual_norm <= max(atol, rtol ||w||)``.
     """
+    A = np.ascontiguousarray(A, dtype=float)
     n, rows, _ = A.shape
     residual = np.empty((n, rows))
     residual_norm = np.empty(n)
@@ -227,7 +237,7 @@ def residuals(
     _residual_kernel(
         A,
         np.ascontiguousarray(x, dtype=float),
-        w,
+        np.ascontiguousarray(w, dtype=float),
         float(atol),
         float(rtol),
         residual,
@@ -268,6 +278,8 @@ def contact_maps(
 ) -> np.ndarray:
     """Contact maps ``[I3 ...; skew(p_i - o) ...]`` of some feet of some samples.
 
+    Unchecked: the indices must be valid (``rows < N``, ``legs < n_legs``).
+
     Args:
         feet_world: (N, n_legs, 3) foot positions p, m, world frame (finite).
         reference_world: (N, 3) reference points o, m.
@@ -277,11 +289,15 @@ def contact_maps(
     Returns:
         (s, 6, 3k): the matrix of :func:`hexdyn.contact.contact_map` of every sample in ``rows``.
     """
-    rows = np.asarray(rows, dtype=np.int64)
-    legs = np.asarray(legs, dtype=np.int64)
+    rows = np.ascontiguousarray(rows, dtype=np.int64)
+    legs = np.ascontiguousarray(legs, dtype=np.int64)
     A = np.empty((rows.shape[0], 6, 3 * legs.shape[0]))
     _contact_maps_kernel(
-        np.asarray(feet_world, dtype=float), np.asarray(reference_world, dtype=float), rows, legs, A
+        np.ascontiguousarray(feet_world, dtype=float),
+        np.ascontiguousarray(reference_world, dtype=float),
+        rows,
+        legs,
+        A,
     )
     return A
 
@@ -303,6 +319,8 @@ def _transposed_blocks_kernel(  # pragma: no cover - compiled; tested through tr
 def transposed_blocks(blocks: np.ndarray, rows: np.ndarray, legs: np.ndarray) -> np.ndarray:
     """Side by side, the transposes of some feet's (3, b) blocks of some samples.
 
+    Unchecked: the indices must be valid (``rows < N``, ``legs < n_legs``).
+
     Args:
         blocks: (N, n_legs, 3, b) per-foot blocks (e.g. the base columns of the foot Jacobians).
         rows: (s,) int, the samples.
@@ -311,10 +329,10 @@ def transposed_blocks(blocks: np.ndarray, rows: np.ndarray, legs: np.ndarray) ->
     Returns:
         (s, b, 3k): ``[B_{legs[0]}^T, B_{legs[1]}^T, ...]`` of every sample in ``rows``.
     """
-    rows = np.asarray(rows, dtype=np.int64)
-    legs = np.asarray(legs, dtype=np.int64)
+    rows = np.ascontiguousarray(rows, dtype=np.int64)
+    legs = np.ascontiguousarray(legs, dtype=np.int64)
     out = np.empty((rows.shape[0], blocks.shape[3], 3 * legs.shape[0]))
-    _transposed_blocks_kernel(np.asarray(blocks, dtype=float), rows, legs, out)
+    _transposed_blocks_kernel(np.ascontiguousarray(blocks, dtype=float), rows, legs, out)
     return out
 
 
@@ -331,16 +349,29 @@ def _scatter_kernel(  # pragma: no cover - compiled; tested through scatter_feet
 def scatter_feet(out: np.ndarray, rows: np.ndarray, legs: np.ndarray, values: np.ndarray) -> None:
     """``out[rows[s], legs[j]] = values[s, 3 j : 3 j + 3]`` for every sample and foot, in place.
 
+    Unchecked: the indices must be valid (``rows < N``, ``legs < n_legs``).
+
     Args:
-        out: (N, n_legs, 3) per-foot vectors, written.
+        out: (N, n_legs, 3) C-contiguous float64 per-foot vectors, written.
         rows: (s,) int, the samples.
         legs: (k,) int, the feet.
         values: (s, 3k) the vectors of those feet, foot by foot.
+
+    Raises:
+        InputError: ``out`` is not a writable C-contiguous float64 array (it would not be
+            written).
     """
+    if not (
+        isinstance(out, np.ndarray)
+        and out.dtype == np.float64
+        and out.flags.c_contiguous
+        and out.flags.writeable
+    ):
+        raise InputError("scatter_feet: out must be a writable C-contiguous float64 array")
     _scatter_kernel(
-        np.asarray(values, dtype=float).reshape(len(rows), 3 * len(legs)),
-        np.asarray(rows, dtype=np.int64),
-        np.asarray(legs, dtype=np.int64),
+        np.ascontiguousarray(values, dtype=float).reshape(len(rows), 3 * len(legs)),
+        np.ascontiguousarray(rows, dtype=np.int64),
+        np.ascontiguousarray(legs, dtype=np.int64),
         out,
     )
 

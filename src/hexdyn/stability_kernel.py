@@ -3,13 +3,20 @@
 :func:`support_margins_of_group` computes, sample by sample in compiled code (numba, compiled
 on first use and cached on disk), the margin of :func:`hexdyn.analysis.support_margins` for
 the samples of one contact pattern: the signed distance, m, of the centre of mass's ground
-projection to the convex hull of the support feet (positive inside).
+projection to the convex hull of the support feet (positive inside); NaN for a sample whose
+centre of mass or support foot has a non-finite (x, y).
+
+The wrapper converts its inputs to C-contiguous float64 and int64 arrays (one compiled variant)
+but checks no index: ``rows`` and ``legs`` must lie within the arrays (as
+:func:`hexdyn.analysis.support_margins` checks).
 """
 
 from __future__ import annotations
 
 import numba
 import numpy as np
+
+from hexdyn.errors import InputError
 
 #: Collinearity tolerance of the hull, m^2: a foot within it of an edge's line is on the line.
 TURN_TOL_M2 = 1e-15
@@ -31,9 +38,14 @@ def _group_margins_kernel(  # pragma: no cover - compiled; tested through suppor
         sample = rows[s]
         px = com[sample, 0]
         py = com[sample, 1]
+        finite = np.isfinite(px) and np.isfinite(py)
         for j in range(k):
             fx[j] = feet[sample, legs[j], 0]
             fy[j] = feet[sample, legs[j], 1]
+            finite = finite and np.isfinite(fx[j]) and np.isfinite(fy[j])
+        if not finite:
+            margin[sample] = np.nan
+            continue
         if k == 1:
             dx = px - fx[0]
             dy = py - fy[0]
@@ -84,24 +96,42 @@ def support_margins_of_group(
 ) -> None:
     """Margins, m, of the samples ``rows`` supported by the feet ``legs``, written in place.
 
+    Unchecked: the indices must be valid (``rows < N``, ``legs < n_legs``, ``k >= 1``).
+
     Args:
-        com_world: (N, 3) centre of mass, m, world frame (finite).
-        foot_positions_world: (N, n_legs, 3) foot positions, m, world frame (finite).
+        com_world: (N, 3) centre of mass, m, world frame.
+        foot_positions_world: (N, n_legs, 3) foot positions, m, world frame.
         rows: (s,) int, the samples.
         legs: (k,) int, k >= 1, the support feet of every one of them.
-        margin: (N,) margins, m; ``margin[rows]`` is written: the signed distance of the
-            centre of mass's (x, y) to the hull of the feet's (x, y), positive inside, minus
-            the distance to the nearest segment between two feet outside (or when the feet
-            are collinear within :data:`TURN_TOL_M2`).
+        margin: (N,) float64 margins, m; ``margin[rows]`` is written: the signed distance of
+            the centre of mass's (x, y) to the hull of the feet's (x, y), positive inside,
+            minus the distance to the nearest segment between two feet outside (or when the
+            feet are collinear within :data:`TURN_TOL_M2`); NaN where one of those (x, y) is
+            NaN or inf.
+
+    Raises:
+        InputError: ``margin`` is not a C-contiguous float64 array (it would not be written).
     """
+    _check_output(margin, "margin")
     _group_margins_kernel(
-        np.asarray(com_world, dtype=float),
-        np.asarray(foot_positions_world, dtype=float),
-        np.asarray(rows, dtype=np.int64),
-        np.asarray(legs, dtype=np.int64),
+        np.ascontiguousarray(com_world, dtype=float),
+        np.ascontiguousarray(foot_positions_world, dtype=float),
+        np.ascontiguousarray(rows, dtype=np.int64),
+        np.ascontiguousarray(legs, dtype=np.int64),
         TURN_TOL_M2,
         margin,
     )
+
+
+def _check_output(out: np.ndarray, name: str) -> None:
+    """InputError unless ``out`` is a writable C-contiguous float64 array."""
+    if not (
+        isinstance(out, np.ndarray)
+        and out.dtype == np.float64
+        and out.flags.c_contiguous
+        and out.flags.writeable
+    ):
+        raise InputError(f"{name} must be a writable C-contiguous float64 array")
 
 
 __all__ = ["TURN_TOL_M2", "support_margins_of_group"]

@@ -8,12 +8,19 @@ disk):
   (:class:`hexdyn.dynamics.FootJacobianBlocks`);
 * :func:`split_torques`: the joint torques ``M qdd + H + G - J^T f`` and their parts in the
   leg-joint rows, and the base residual in the base rows.
+
+Both wrappers convert their inputs to C-contiguous float64 (int64 for indices) arrays, so that
+each kernel has one compiled variant and computes in double precision, and check the shapes
+the kernels read. They do not check the indices: the v indices given must lie within the
+arrays (the callers in :mod:`hexdyn.dynamics` and :mod:`hexdyn.torques` check or build them).
 """
 
 from __future__ import annotations
 
 import numba
 import numpy as np
+
+from hexdyn.errors import InputError
 
 
 @numba.njit(cache=True)
@@ -41,18 +48,51 @@ def add_transpose_times(
 ) -> None:
     """Add ``J_leg^T f_leg`` of every leg to a generalized force, in place.
 
+    The inputs are converted to C-contiguous float64 (int64 for ``columns``) arrays, so that
+    one compiled variant serves every caller, and their shapes are checked. Unchecked: the
+    column indices must lie in ``[-1, nv)`` (:class:`hexdyn.dynamics.FootJacobianBlocks`
+    checks them against ``nv`` before calling).
+
     Args:
         blocks: (N, n_legs, 3, c) the Jacobian columns of each leg (m/rad or dimensionless).
         columns: (n_legs, c) int, the v index of each column, -1 for a padding column.
         foot_forces: (N, n_legs, 3) foot forces, N, world frame.
-        out: (N, nv) generalized forces, added to.
+        out: (N, nv) C-contiguous float64 generalized forces, added to.
+
+    Raises:
+        InputError: the shapes do not agree, or ``out`` is not a writable C-contiguous
+            float64 array.
     """
-    _add_transpose_times_kernel(
-        np.asarray(blocks, dtype=float),
-        np.asarray(columns, dtype=np.int64),
-        np.asarray(foot_forces, dtype=float),
-        out,
-    )
+    blocks = np.ascontiguousarray(blocks, dtype=float)
+    columns = np.ascontiguousarray(columns, dtype=np.int64)
+    forces = np.ascontiguousarray(foot_forces, dtype=float)
+    _check_output(out, "out")
+    n, n_legs = blocks.shape[:2] if blocks.ndim == 4 else (-1, -1)
+    if (
+        blocks.ndim != 4
+        or blocks.shape[2] != 3
+        or columns.shape != (n_legs, blocks.shape[3])
+        or forces.shape != (n, n_legs, 3)
+        or out.ndim != 2
+        or out.shape[0] != n
+    ):
+        raise InputError(
+            "add_transpose_times: blocks (N, n_legs, 3, c), columns (n_legs, c), foot_forces "
+            f"(N, n_legs, 3) and out (N, nv) must agree, got {blocks.shape}, {columns.shape}, "
+            f"{forces.shape} and {out.shape}"
+        )
+    _add_transpose_times_kernel(blocks, columns, forces, out)
+
+
+def _check_output(out: np.ndarray, name: str) -> None:
+    """InputError unless ``out`` is a writable C-contiguous float64 array."""
+    if not (
+        isinstance(out, np.ndarray)
+        and out.dtype == np.float64
+        and out.flags.c_contiguous
+        and out.flags.writeable
+    ):
+        raise InputError(f"{name} must be a writable C-contiguous float64 array")
 
 
 @numba.njit(cache=True)
@@ -112,8 +152,24 @@ def split_torques(
         ``tau``, ``M``, ``H``, ``G``, ``F`` (each (N, n_joints), N·m; ``F = -J^T f``,
         ``tau = M + H + G + F``) and the base residual ``M + H + G - J^T f`` in the base rows,
         (N, n_base).
+
+    Unchecked: ``joints`` and ``base`` must lie in ``[0, nv)`` (the rows of the robot's
+    model, :mod:`hexdyn.torques`).
+
+    Raises:
+        InputError: the four terms are not arrays of one (N, nv) shape, or the indices not 1-D.
     """
-    n = inertial.shape[0]
+    inertial, nonlinear, gravity, contact = terms = [
+        np.ascontiguousarray(x, dtype=float) for x in (inertial, nonlinear, gravity, contact)
+    ]
+    joints, base = rows = [np.ascontiguousarray(x, dtype=np.int64) for x in (joints, base)]
+    shape = terms[0].shape
+    if len(shape) != 2 or any(x.shape != shape for x in terms) or any(x.ndim != 1 for x in rows):
+        raise InputError(
+            "split_torques: inertial, nonlinear, gravity and contact must all be (N, nv), "
+            f"joints and base 1-D, got {[x.shape for x in terms]} and {[x.shape for x in rows]}"
+        )
+    n = shape[0]
     n_joints, n_base = len(joints), len(base)
     tau, part_m, part_h, part_g, part_f = (np.empty((n, n_joints)) for _ in range(5))
     base_residual = np.empty((n, n_base))
@@ -122,8 +178,8 @@ def split_torques(
         nonlinear,
         gravity,
         contact,
-        np.asarray(joints, dtype=np.int64),
-        np.asarray(base, dtype=np.int64),
+        joints,
+        base,
         tau,
         part_m,
         part_h,
