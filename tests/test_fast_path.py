@@ -1,7 +1,7 @@
 """The fast paths equal the straightforward ones: planner, dynamics, forces, stability, pipeline.
 
 Each fast path (stacked and compiled planner, compiled dynamics, closed-form forces with a QP
-only where a cone binds, vectorised stability margins) is compared with the straightforward
+only where a cone binds, compiled stability margins) is compared with the straightforward
 implementation it replaces, kept as the reference (``method="reference"``,
 ``ForceOptions(fast=False)``), to 1e-8 in SI units.
 """
@@ -284,7 +284,7 @@ def test_fast_dynamics_on_one_thread(robot, rng):
 
 
 # --------------------------------------------------------------------------- stability
-def test_vectorised_margins_equal_one_hull_per_sample(rng):
+def test_compiled_margins_equal_one_hull_per_sample(rng):
     n = 600
     com = rng.uniform(-0.3, 0.3, (n, 3))
     feet = rng.uniform(-0.3, 0.3, (n, 6, 3))
@@ -509,7 +509,7 @@ def test_one_torque_query_checks_its_inputs(robot):
         joint_torques(robot, q, zeros, zeros, forces[:5])
 
 
-# --------------------------------------------------------------------------- NumPy RNEA
+# --------------------------------------------------------------------------- compiled RNEA
 def _rnea_robots():
     model = pytest.importorskip("hexdyn.model")
     robots = {"hexapod": load_robot(), "hexapod-fixed": load_robot(floating_base=False)}

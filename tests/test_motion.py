@@ -2,11 +2,26 @@
 
 from __future__ import annotations
 
+import re
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from hexdyn import GaitPlan, InputError, ParameterError, UnreachableTarget, plan_motion
+from hexdyn import (
+    GaitPlan,
+    InputError,
+    JointLimitError,
+    ParameterError,
+    TrajectoryError,
+    UnreachableTarget,
+    load_robot,
+    plan_motion,
+)
 from hexdyn.gait import GaitError
+from hexdyn.kinematics import leg_kinematics, leg_set
+from hexdyn.stance import default_plan, nominal_feet_body
+from hexdyn.trajectory import SwingParams
 from references import pinocchio_feet
 
 GAITS = ["tripod", "tetrapod", "ripple", "wave"]
@@ -15,6 +30,49 @@ GAITS = ["tripod", "tetrapod", "ripple", "wave"]
 @pytest.fixture(scope="module")
 def tripod(robot):
     return plan_motion(robot, "tripod", rate_hz=200.0)
+
+
+@pytest.fixture()
+def compiled_runs(monkeypatch):
+    """One entry per call of the compiled legs: True where they kept the plan, False where a
+    point was flagged and the NumPy planner redid it."""
+    import hexdyn.motion as motion_module
+
+    runs: list[bool] = []
+    compiled = motion_module._exact_legs_compiled
+
+    def spy(*args):
+        plans = compiled(*args)
+        runs.append(plans is not None)
+        return plans
+
+    monkeypatch.setattr(motion_module, "_exact_legs_compiled", spy)
+    return runs
+
+
+def assert_same_outcome(fast, reference):
+    """Two plan outcomes (a Motion or the exception raised) agree: the same error, or the
+    same arrays to 1e-9 (1e-12 relative near a singularity, where the joint rates are large)."""
+    if isinstance(reference, Exception):
+        assert type(fast) is type(reference), fast
+        assert str(fast) == str(reference)
+        return
+    assert not isinstance(fast, Exception), fast
+    for field in ("q", "v", "a", "foot_targets_world"):
+        np.testing.assert_allclose(
+            getattr(fast, field), getattr(reference, field), rtol=1e-12, atol=1e-9, err_msg=field
+        )
+    for key, value in fast.continuity.items():
+        np.testing.assert_allclose(
+            value, reference.continuity[key], rtol=1e-12, atol=1e-9, err_msg=key
+        )
+
+
+def outcome(robot, plan, method):
+    try:
+        return plan_motion(robot, "tripod", rate_hz=50.0, plan=plan, method=method)
+    except (TrajectoryError, UnreachableTarget, JointLimitError) as error:
+        return error
 
 
 @pytest.mark.parametrize("gait", GAITS)
@@ -175,13 +233,15 @@ def test_unknown_swing_space():
 
 @pytest.mark.parametrize("gait", ["tripod", "wave"])
 @pytest.mark.parametrize("middle_velocity", ["paper", "cartesian"])
-def test_compiled_legs_equal_the_numpy_legs(robot, gait, middle_velocity, monkeypatch):
+def test_compiled_legs_equal_the_numpy_legs(
+    robot, gait, middle_velocity, compiled_runs, monkeypatch
+):
     """The compiled loops for closed-form legs give the NumPy planner's motion."""
     import hexdyn.motion as motion_module
-    from hexdyn.trajectory import SwingParams
 
     plan = GaitPlan(swing=SwingParams(middle_velocity=middle_velocity))
     compiled = plan_motion(robot, gait, rate_hz=50.0, cycles=2, plan=plan)
+    assert compiled_runs == [True]  # the compiled loops kept the plan: no point was flagged
     monkeypatch.setattr(motion_module, "_exact_legs_compiled", lambda *args: None)
     numpy_only = plan_motion(robot, gait, rate_hz=50.0, cycles=2, plan=plan)
     for field in ("q", "v", "a", "foot_targets_world"):
@@ -192,8 +252,157 @@ def test_compiled_legs_equal_the_numpy_legs(robot, gait, middle_velocity, monkey
         np.testing.assert_allclose(value, numpy_only.continuity[key], rtol=0, atol=1e-12)
 
 
-def test_compiled_legs_leave_an_unreachable_foothold_to_the_numpy_planner(robot):
-    """A target out of reach raises the NumPy planner's error, naming the leg and time."""
+def test_compiled_legs_leave_an_unreachable_foothold_to_the_numpy_planner(robot, compiled_runs):
+    """A target out of reach raises the reference planner's error, naming the leg and time."""
     plan = GaitPlan(foot_reach_m=0.6)
-    with pytest.raises(UnreachableTarget, match=r"leg \d .* at t = "):
+    with pytest.raises(UnreachableTarget, match=r"leg \d .* at t = ") as fast:
         plan_motion(robot, "tripod", rate_hz=50.0, plan=plan)
+    assert compiled_runs == [False]
+    reference = outcome(robot, plan, "reference")
+    assert isinstance(reference, UnreachableTarget)
+    assert str(fast.value) == str(reference)
+    assert str(reference).startswith("leg 1 (front_left) target (0.0700, 0.6000, -0.1400) m")
+
+
+def test_compiled_held_feet_flag_a_point_out_of_reach_by_itself(robot):
+    """The loop's reach check flags a target beyond reach even with no singularity bound.
+
+    Through the planner a point beyond reach is flagged twice: the IK stretches (or folds)
+    the leg onto the edge of its reach, where the Jacobian is singular to rounding, so the
+    singularity check flags it too. With an unbounded ``||J|| ||J^-1||`` only the reach check
+    is left to flag it.
+    """
+    from hexdyn._planner_kernel import held_feet
+
+    legset = leg_set(robot)
+    n_legs = len(legset.table)
+    model = (
+        legset.table,
+        legset.sign,
+        legset.lower,
+        legset.upper,
+        np.zeros((n_legs, 3)),
+        np.ascontiguousarray(np.broadcast_to(np.eye(3), (n_legs, 3, 3))),
+    )
+    # leg 1, 60 deg about its coxa axis, 0.18 m out and 0.1 m down from the femur joint
+    # (0.215 m reach): 0.206 m from it; then 0.1 m further out (0.29 m from it)
+    direction = np.array([np.cos(np.radians(60.0)), np.sin(np.radians(60.0)), 0.0])
+    within = (0.085 + 0.18) * direction + np.array([0.0, 0.0, -0.1])
+    beyond = within + 0.1 * direction
+    zeros = np.zeros((1, 3))
+    for point, kept in ((within, True), (beyond, False)):
+        out = (
+            np.zeros((1, 3)),
+            np.zeros((1, 3)),
+            np.zeros((1, 3)),
+            np.zeros((0, 3)),
+            np.zeros((0, 3, 3)),
+        )
+        index = np.zeros(1, dtype=np.int64)
+        assert (
+            held_feet(
+                point[None],
+                index,
+                index,
+                (zeros, zeros, zeros),
+                index,
+                index,
+                True,
+                (1.0, np.inf),
+                model,
+                out,
+            )
+            is kept
+        )
+
+
+@pytest.mark.parametrize(("leg", "side"), [(0, "lower"), (3, "upper")])
+def test_compiled_legs_leave_a_joint_limit_to_the_numpy_planner(robot, leg, side, compiled_runs):
+    """A support angle past a joint limit raises the reference's JointLimitError, naming the
+    leg and the joint; a limit at the support's extreme angle is kept."""
+    plan = default_plan(robot)  # (a robot with other limits gets another default walk)
+    base = plan_motion(robot, "tripod", rate_hz=50.0, plan=plan)
+    assert compiled_runs == [True]
+    femur = robot.legs[leg].idx_q[1]
+    sign = -1.0 if side == "lower" else 1.0
+    # the femur's extreme support angle (the swings stay within it)
+    extreme = sign * np.max(sign * base.q[base.contact[:, leg], femur])
+    assert extreme == sign * np.max(sign * base.q[:, femur])
+
+    def narrowed(limit_rad):
+        fresh = load_robot()  # its legs read their limits from the model on first use
+        limits = (
+            fresh.model.lowerPositionLimit if side == "lower" else fresh.model.upperPositionLimit
+        )
+        limits[femur] = limit_rad
+        return fresh
+
+    # at the extreme angle, and just outside the reached range: no error, the same plan
+    for limit_rad in (extreme, extreme + sign * 1e-9):
+        motion = plan_motion(narrowed(limit_rad), "tripod", rate_hz=50.0, plan=plan)
+        np.testing.assert_array_equal(motion.q, base.q)
+    assert compiled_runs == [True, True, True]
+
+    name = robot.legs[leg].name
+    joint = f"{name}_femur_joint"
+    for limit_rad in (extreme - sign * 1e-9, extreme - sign * 0.01):
+        narrow = narrowed(limit_rad)
+        with pytest.raises(JointLimitError) as fast:
+            plan_motion(narrow, "tripod", rate_hz=50.0, plan=plan)
+        assert fast.value.joint == joint
+        assert str(fast.value).startswith(f"leg {leg + 1} ({name}): joint '{joint}' would be at")
+        assert sign * (fast.value.value_rad - limit_rad) > 0.0
+        assert_same_outcome(fast.value, outcome(narrow, plan, "reference"))
+    assert compiled_runs == [True, True, True, False, False]
+
+
+def test_compiled_legs_leave_a_near_singular_support_to_the_numpy_planner(robot, compiled_runs):
+    """Feet placed ever closer to full stretch at touchdown: the compiled loops keep the plan
+    while ``||J|| ||J^-1||`` is within its bound; past it the NumPy planner redoes the plan,
+    with the reference's result while the 2-norm condition number is within the limit
+    (1e8) and the reference's TrajectoryError past it.
+
+    The window between the two bounds is a few ulps of the foot reach wide, so the reach is
+    stepped ulp by ulp across it. Near the singularity the joint accelerations reach 1e7
+    rad/s^2 and the compiled loops differ from the reference by ``cond * eps`` relative, so
+    only the NumPy planner's results are compared with the reference's.
+    """
+    # no lateral offset: the swings' middle points stay within reach
+    plan = replace(default_plan(robot), swing=SwingParams(lateral_offset_m=0.0))
+    kin = leg_kinematics(robot)[0]
+    a1, a2, a3 = kin.a_m
+    stroke = np.array([plan.stroke_m / 2.0, 0.0, 0.0])
+
+    def from_femur(reach):  # distance of leg 1's touchdown foot from its femur joint, m
+        nominal = nominal_feet_body(robot, replace(plan, foot_reach_m=reach))[0]
+        p = kin.body_to_leg(nominal + stroke)
+        return np.hypot(np.hypot(p[0], p[1]) - a1, p[2])
+
+    inside, outside = plan.foot_reach_m, 2.0 * (a1 + a2 + a3)
+    while True:  # the largest reach with the foot within a2 + a3 of the femur joint
+        middle = 0.5 * (inside + outside)
+        if middle in (inside, outside):
+            break
+        if from_femur(middle) < a2 + a3:
+            inside = middle
+        else:
+            outside = middle
+    reach = inside
+    for _ in range(16):
+        reach = np.nextafter(reach, 0.0)
+    seen = set()
+    for _ in range(26):
+        plan_at = replace(plan, foot_reach_m=float(reach))
+        fast = outcome(robot, plan_at, "fast")
+        kept = compiled_runs.pop()
+        reference = outcome(robot, plan_at, "reference")
+        if isinstance(reference, Exception):
+            assert re.match(r"leg 1: the foot Jacobian is singular at t = ", str(reference))
+        if kept:  # only where the reference plans the motion too
+            assert not isinstance(reference, Exception), reference
+            assert not isinstance(fast, Exception), fast
+        else:
+            assert_same_outcome(fast, reference)
+        seen.add((kept, isinstance(reference, Exception)))
+        reach = np.nextafter(reach, 1.0)
+    assert seen == {(True, False), (False, False), (False, True)}

@@ -347,6 +347,7 @@ def swing_joins(
         i = lift_leg[s]
         for j in range(3):
             position, velocity, _ = _horner(coeffs, s, j, tau)
+            # max drops a NaN where np.maximum kept it; the planner's inputs are checked finite
             q_jump[i] = max(q_jump[i], abs(position - ends_q[n, j]))
             v_jump[i] = max(v_jump[i], abs(velocity - ends_qd[n, j]))
     return q_jump, v_jump
