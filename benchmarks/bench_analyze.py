@@ -54,7 +54,7 @@ def test_analyze(measure, robot, force_model, rate_hz):
         f"analyze[{force_model}-{rate_hz:g}]",
         f"hexdyn.analyze(tripod, {force_model}), {n:,} samples",
         lambda: hexdyn.analyze(robot, "tripod", force_model=force_model, rate_hz=rate_hz),
-        rounds=30 if rate_hz < 500 else 8,
+        rounds=30 if rate_hz < 500 else 20,
         group=f"analysis-{n}",
     )
     assert result.n_samples == n

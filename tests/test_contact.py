@@ -739,3 +739,16 @@ def test_distribute_validated_equals_distribute_forces():
         assert batch.model == model
     with pytest.raises(InputError, match=r"cones are for 3 contacts, A has 2"):
         contact.distribute_validated(A[..., :6], w, contact.cone_options(3, mu=0.5), fast=True)
+
+
+def test_determinant_trace_equals_lapack_and_flags_singular_matrices():
+    from hexdyn.force_kernel import determinant_trace
+
+    rng = np.random.default_rng(11)
+    A = rng.normal(size=(40, 6, 9))
+    A[:4, :, 2:] = 0.0  # rank 2: singular Gram matrices
+    gram = A @ np.swapaxes(A, -1, -2)
+    det, trace = determinant_trace(gram)
+    np.testing.assert_allclose(trace, np.trace(gram, axis1=-2, axis2=-1), rtol=1e-14)
+    np.testing.assert_allclose(det[4:], np.linalg.det(gram[4:]), rtol=1e-9)
+    assert np.all(det[:4] <= 1e-12 * trace[:4] ** 6)

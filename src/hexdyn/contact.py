@@ -557,12 +557,16 @@ def _clearly_regular(AAT: np.ndarray) -> np.ndarray:
     For a symmetric positive semi-definite 6x6 matrix ``det = prod(eig) <= eig_min eig_max^5``
     and ``eig_max <= trace``, so ``det > rtol trace^6`` implies ``eig_min > rtol eig_max``.
     The margin keeps the rounding of the determinant and of the eigenvalues away from the
-    threshold; samples it leaves undecided get the eigenvalue test.
+    threshold; samples it leaves undecided get the eigenvalue test. The determinants come
+    from a compiled Cholesky factorisation (:func:`hexdyn.force_kernel.determinant_trace`;
+    0 where it fails, which leaves the sample to the eigenvalue test).
     """
-    trace = np.trace(AAT, axis1=-2, axis2=-1)
+    from hexdyn.force_kernel import determinant_trace
+
+    det, trace = determinant_trace(AAT)
     with np.errstate(over="ignore", invalid="ignore"):
         bound = (_DET_TEST_MARGIN * RANK_RTOL) * trace**6
-        return np.asarray(np.linalg.det(AAT) > bound) & (trace > 0.0)
+        return (det > bound) & (trace > 0.0)
 
 
 def _min_norm_solve(A: np.ndarray, w: np.ndarray) -> np.ndarray:

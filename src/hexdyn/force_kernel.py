@@ -143,6 +143,53 @@ def gram_solve(
 
 
 @numba.njit(cache=True)
+def _determinant_trace_kernel(  # pragma: no cover - compiled; tested through determinant_trace
+    gram: np.ndarray, det: np.ndarray, trace: np.ndarray
+) -> None:
+    n, rows, _ = gram.shape
+    lower = np.empty((rows, rows))
+    for s in range(n):
+        total = 0.0
+        for i in range(rows):
+            total += gram[s, i, i]
+        trace[s] = total
+        product = 1.0
+        for j in range(rows):
+            diagonal = gram[s, j, j]
+            for c in range(j):
+                diagonal -= lower[j, c] * lower[j, c]
+            if not diagonal > 0.0:
+                product = 0.0
+                break
+            root = np.sqrt(diagonal)
+            lower[j, j] = root
+            product *= diagonal
+            for i in range(j + 1, rows):
+                value = gram[s, i, j]
+                for c in range(j):
+                    value -= lower[i, c] * lower[j, c]
+                lower[i, j] = value / root
+        det[s] = product
+
+
+def determinant_trace(gram: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Determinants and traces of symmetric positive semi-definite matrices, by Cholesky.
+
+    Args:
+        gram: (N, r, r) symmetric matrices (only the lower triangle is read).
+
+    Returns:
+        ``det`` (N,), the product of the squared Cholesky pivots: 0 where a pivot is not
+        positive (the matrix is singular or indefinite to rounding); ``trace`` (N,).
+    """
+    gram = np.ascontiguousarray(gram, dtype=float)
+    det = np.empty(gram.shape[0])
+    trace = np.empty(gram.shape[0])
+    _determinant_trace_kernel(gram, det, trace)
+    return det, trace
+
+
+@numba.njit(cache=True)
 def _violated_kernel(  # pragma: no cover - compiled; tested through violated_rows
     x: np.ndarray,
     G: np.ndarray,
@@ -378,6 +425,7 @@ def scatter_feet(out: np.ndarray, rows: np.ndarray, legs: np.ndarray, values: np
 
 __all__ = [
     "contact_maps",
+    "determinant_trace",
     "gram_solve",
     "residuals",
     "scatter_feet",
