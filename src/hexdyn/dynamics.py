@@ -167,7 +167,7 @@ class FootJacobianBlocks:
                 or a column index is not below ``nv``.
         """
         n, n_legs = self.joints.shape[:2]
-        forces = _checked_forces(foot_forces, n, n_legs)
+        forces = checked_foot_forces(foot_forces, n, n_legs)
         self._check_nv(nv)
         return self._sum_transpose_times(forces, nv)
 
@@ -182,24 +182,33 @@ class FootJacobianBlocks:
         return out
 
 
-def _checked_forces(foot_forces: object, n: int, n_legs: int) -> np.ndarray:
-    """``foot_forces`` as a float (n, n_legs, 3) array of finite values, or InputError."""
+def checked_foot_forces(
+    foot_forces: object, n: int, n_legs: int, *, single: bool = False
+) -> np.ndarray:
+    """Foot forces as a finite float (n, n_legs, 3) array, N, world frame; else InputError.
+
+    Args:
+        foot_forces: the forces, (n, n_legs, 3); with ``single``, one state's (n_legs, 3).
+        n: number of samples.
+        n_legs: number of legs.
+        single: the forces of one state, returned as (1, n_legs, 3).
+    """
+    expected = (n_legs, 3) if single else (n, n_legs, 3)
     try:
         forces = np.asarray(foot_forces, dtype=float)
     except (TypeError, ValueError) as exc:
+        raise InputError(f"foot_forces must be a numeric array of shape {expected}: {exc}") from exc
+    if forces.shape != expected:
+        what = "one state" if single else f"{n} samples"
         raise InputError(
-            f"foot_forces must be a numeric array of shape ({n}, {n_legs}, 3): {exc}"
-        ) from exc
-    if forces.shape != (n, n_legs, 3):
-        raise InputError(
-            f"foot_forces must have shape ({n}, {n_legs}, 3) (N samples, n_legs, xyz), "
+            f"foot_forces must have shape {expected} ({what}, {n_legs} legs, xyz), "
             f"got {forces.shape}"
         )
     finite = np.isfinite(forces)
     if not finite.all():
         where = tuple(int(i) for i in np.argwhere(~finite)[0])
         raise InputError(f"foot_forces contains NaN or inf (at index {where})")
-    return forces
+    return forces[None] if single else forces
 
 
 class _DenseJacobians:
@@ -341,7 +350,7 @@ class DynamicsTerms:
         Raises:
             InputError: ``foot_forces`` is not (N, n_legs, 3) or holds NaN or inf.
         """
-        forces = _checked_forces(foot_forces, self.n_samples, self.n_legs)
+        forces = checked_foot_forces(foot_forces, self.n_samples, self.n_legs)
         blocks = self.foot_jacobian_blocks
         if blocks is not None:  # their columns were checked against nv on construction
             return blocks._sum_transpose_times(forces, self.nv)
@@ -969,5 +978,6 @@ __all__ = [
     "DynamicsTerms",
     "FootJacobianBlocks",
     "check_states",
+    "checked_foot_forces",
     "compute_dynamics_terms",
 ]

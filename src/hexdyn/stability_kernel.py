@@ -16,7 +16,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from hexdyn.errors import InputError
+from hexdyn._kernel_arrays import check_output
 
 #: Collinearity tolerance of the hull, m^2: a foot within it of an edge's line is on the line.
 TURN_TOL_M2 = 1e-15
@@ -112,7 +112,7 @@ def support_margins_of_group(
     Raises:
         InputError: ``margin`` is not a C-contiguous float64 array (it would not be written).
     """
-    _check_output(margin, "margin")
+    check_output(margin, "margin")
     _group_margins_kernel(
         np.ascontiguousarray(com_world, dtype=float),
         np.ascontiguousarray(foot_positions_world, dtype=float),
@@ -121,17 +121,6 @@ def support_margins_of_group(
         TURN_TOL_M2,
         margin,
     )
-
-
-def _check_output(out: np.ndarray, name: str) -> None:
-    """InputError unless ``out`` is a writable C-contiguous float64 array."""
-    if not (
-        isinstance(out, np.ndarray)
-        and out.dtype == np.float64
-        and out.flags.c_contiguous
-        and out.flags.writeable
-    ):
-        raise InputError(f"{name} must be a writable C-contiguous float64 array")
 
 
 __all__ = ["TURN_TOL_M2", "support_margins_of_group"]

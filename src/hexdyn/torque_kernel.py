@@ -20,6 +20,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from hexdyn._kernel_arrays import check_output
 from hexdyn.errors import InputError
 
 
@@ -66,7 +67,7 @@ def add_transpose_times(
     blocks = np.ascontiguousarray(blocks, dtype=float)
     columns = np.ascontiguousarray(columns, dtype=np.int64)
     forces = np.ascontiguousarray(foot_forces, dtype=float)
-    _check_output(out, "out")
+    check_output(out, "out")
     n, n_legs = blocks.shape[:2] if blocks.ndim == 4 else (-1, -1)
     if (
         blocks.ndim != 4
@@ -82,17 +83,6 @@ def add_transpose_times(
             f"{forces.shape} and {out.shape}"
         )
     _add_transpose_times_kernel(blocks, columns, forces, out)
-
-
-def _check_output(out: np.ndarray, name: str) -> None:
-    """InputError unless ``out`` is a writable C-contiguous float64 array."""
-    if not (
-        isinstance(out, np.ndarray)
-        and out.dtype == np.float64
-        and out.flags.c_contiguous
-        and out.flags.writeable
-    ):
-        raise InputError(f"{name} must be a writable C-contiguous float64 array")
 
 
 @numba.njit(cache=True)

@@ -23,6 +23,7 @@ from hexdyn.dynamics import (
     DynamicsTerms,
     _cached_data,
     _quaternion_slices,
+    checked_foot_forces,
     compute_dynamics_terms,
 )
 from hexdyn.errors import InputError, ModelError
@@ -96,23 +97,7 @@ def _base_rows(robot: Robot) -> np.ndarray:
 
 def _check_forces(robot: Robot, foot_forces: object, n_samples: int, single: bool) -> np.ndarray:
     """Foot forces as (N, n_legs, 3) float, validated."""
-    n_legs = robot.n_legs
-    expected = (n_legs, 3) if single else (n_samples, n_legs, 3)
-    try:
-        forces = np.asarray(foot_forces, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"foot_forces must be a numeric array of shape {expected}: {exc}") from exc
-    if forces.shape != expected:
-        what = "one state" if single else f"{n_samples} samples"
-        raise InputError(
-            f"foot_forces must have shape {expected} ({what}, {n_legs} legs, xyz), "
-            f"got {forces.shape}"
-        )
-    finite = np.isfinite(forces)
-    if not finite.all():
-        where = tuple(int(i) for i in np.argwhere(~finite)[0])
-        raise InputError(f"foot_forces contains NaN or inf (at index {where})")
-    return forces[None] if single else forces
+    return checked_foot_forces(foot_forces, n_samples, robot.n_legs, single=single)
 
 
 def torques_from_terms(
