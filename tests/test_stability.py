@@ -150,3 +150,21 @@ def test_margins_check_their_shapes(case, match):
         groups = contact_groups(np.ones((7, 7), dtype=bool))
     with pytest.raises(InputError, match=match):
         support_margins(com, feet, contact, groups=groups)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_one_margin_of_non_finite_input_is_nan_and_agrees_with_the_batched_margins(bad):
+    from hexdyn.analysis import support_margins
+
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    assert np.isnan(stability_margin(np.array([bad, 0.5]), square))
+    feet = square.copy()
+    feet[2, 0] = bad
+    assert np.isnan(stability_margin(np.array([0.5, 0.5]), feet))
+    assert stability_margin(np.array([bad, 0.5]), np.zeros((0, 2))) == -np.inf
+    com = np.array([[bad, 0.5, 0.3], [0.5, 0.5, 0.3]])
+    feet_world = np.zeros((2, 4, 3))
+    feet_world[:, :, :2] = square
+    feet_world[1, 2, 0] = bad
+    batched = support_margins(com, feet_world, np.ones((2, 4), dtype=bool))
+    assert np.isnan(batched).all()

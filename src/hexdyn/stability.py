@@ -58,9 +58,16 @@ def stability_margin(point_xy: np.ndarray, support_xy: np.ndarray) -> float:
     Args:
         point_xy: (2,) the centre of mass's ground projection, m.
         support_xy: (k, 2) the support feet's ground projections, m.
+
+    Returns:
+        The margin, m; ``-inf`` with no support foot; NaN when the point or a support foot is
+        not finite (no polygon or distance can be trusted then).
     """
     p = np.asarray(point_xy, dtype=float)
-    hull = convex_hull_2d(support_xy)
+    feet = np.asarray(support_xy, dtype=float)
+    if feet.size and not (np.isfinite(p).all() and np.isfinite(feet).all()):
+        return float("nan")
+    hull = convex_hull_2d(feet)
     if len(hull) == 0:
         return -np.inf
     if len(hull) == 1:
