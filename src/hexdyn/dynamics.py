@@ -902,7 +902,7 @@ def compute_dynamics_terms(
             kernel where the joints allow it. Batches of at most :data:`LOOP_MAX_SAMPLES`
             states are computed state by state with Pinocchio. On cores shared with other
             busy processes, 1 can be faster than 2. The kernel is compiled on its first use
-            (about 4 s here, then cached on disk next to the module).
+            (a few seconds, once: the machine code is cached on disk next to the module).
 
     Returns:
         The :class:`DynamicsTerms`, N samples (N = 1 for a single state).
