@@ -405,14 +405,16 @@ def test_the_first_analysis_of_a_process_says_it_loads_the_kernels():
     import sys
 
     script = (
+        "import numba\n"  # imported by the user first: the kernels are still to load
         "import hexdyn\n"
         "first, second = [], []\n"
         "hexdyn.analyze(rate_hz=20.0, progress=first.append)\n"
         "hexdyn.analyze(rate_hz=20.0, progress=second.append)\n"
-        "print(first[0]); print(any('kernels' in m for m in second))\n"
+        "print(first[0]); print(any('kernels' in m for m in second)); print(first[1])\n"
     )
     out = subprocess.run(
         [sys.executable, "-c", script], capture_output=True, text=True, check=True, timeout=300
     ).stdout.splitlines()
     assert "compiled kernels" in out[0] and "first run" in out[0]
     assert out[1] == "False"
+    assert "loading the planner's kernels" in out[2]

@@ -642,6 +642,13 @@ def test_compiled_residuals_violations_and_scatter_equal_numpy(rng):
     np.testing.assert_array_equal(out, expected_out)
     scatter_feet(out, rows[:0], legs, values[:0])  # no sample: nothing written
     np.testing.assert_array_equal(out, expected_out)
+    read_only = np.zeros((40, 6, 3))
+    read_only.flags.writeable = False
+    for bad in (out.astype(np.float32), np.asfortranarray(out), out[::2], read_only, out.tolist()):
+        with pytest.raises(
+            InputError, match=r"scatter_feet: out must be a writable C-contiguous float64 array"
+        ):
+            scatter_feet(bad, rows, legs, values)
 
 
 # --------------------------------------------------------------------------- regularized solve
@@ -669,7 +676,12 @@ def test_regularized_forces_solve_the_normal_equations(rng):
 
 
 def test_regularized_forces_where_cholesky_fails_to_rounding(rng):
-    """A A^T + reg I whose Cholesky meets a zero pivot: the fallback still solves it."""
+    """A A^T + reg I whose Cholesky meets a zero pivot: the fallback still solves it.
+
+    First maps of full column rank, then rank-deficient ones (a repeated foot: ``A`` (6, 9)
+    of rank 5), whose forces are the minimum-norm forces ``pinv(A) w`` to a relative
+    ``reg / s_min^2``, far below the tolerance.
+    """
     from hexdyn.force_kernel import gram_solve
 
     A = rng.normal(size=(4, 6, 3))
@@ -685,6 +697,20 @@ def test_regularized_forces_where_cholesky_fails_to_rounding(rng):
     forces = contact.regularized_forces(A, w, reg)
     # A has full column rank, so the primal normal equations are well conditioned
     np.testing.assert_allclose(forces.reshape(4, 3), _normal_equations(A, w, reg), rtol=1e-9)
+
+    feet = rng.normal(size=(200, 3, 3)) * 0.2
+    feet[:, 2] = feet[:, 1]  # a repeated foot
+    A = contact.contact_map(feet, np.zeros((200, 3)))
+    w = rng.normal(size=(200, 6)) * 10.0
+    for reg in (1e-30, 1e-20, 1e-18):
+        _, factored = gram_solve(A, w, reg)
+        bad = ~factored  # the samples the fallback solves
+        assert bad.sum() > 10
+        forces = contact.regularized_forces(A[bad], w[bad], reg).reshape(-1, 9)
+        expected = (np.linalg.pinv(A[bad]) @ w[bad][..., None])[..., 0]
+        np.testing.assert_allclose(
+            forces, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max()
+        )
 
 
 # --------------------------------------------------------------------------- cone options
@@ -723,22 +749,92 @@ def test_cone_options_raise_what_distribute_forces_raises(options, error, match)
         contact.distribute_forces(A, w, model="qp", **options)
 
 
-def test_distribute_validated_equals_distribute_forces():
+def _force_qp_by_hand(A, w, mu_eff, n_facets, f_min, f_max, reg):
+    """The force QP of one sample with +z normals, written out and solved by quadprog.
+
+    ``minimize ||A f - w||^2 + reg ||f||^2`` subject to, at every contact,
+    ``cos(a_j) f_x + sin(a_j) f_y <= mu_eff f_z`` (a_j = 2 pi j / n_facets),
+    ``f_z >= f_min`` and ``f_z <= f_max`` (when finite).
+    """
+    k = A.shape[1] // 3
+    rows, h = [], []
+    for i in range(k):
+        for j in range(n_facets):
+            row = np.zeros(3 * k)
+            angle = 2.0 * np.pi * j / n_facets
+            row[3 * i : 3 * i + 3] = [np.cos(angle), np.sin(angle), -mu_eff]
+            rows.append(row)
+            h.append(0.0)
+        row = np.zeros(3 * k)
+        row[3 * i + 2] = -1.0
+        rows.append(row)
+        h.append(-f_min)
+        if np.isfinite(f_max):
+            rows.append(-row)
+            h.append(f_max)
+    G, h = np.array(rows), np.array(h)
+    P = 2.0 * (A.T @ A + reg * np.eye(3 * k))
+    x = qpsolvers.solve_qp(P, -2.0 * A.T @ w, G, h, solver="quadprog")
+    assert x is not None
+    return x, G @ x - h
+
+
+@pytest.mark.parametrize(
+    ("mu", "pyramid", "n_facets", "f_max_N"),
+    [(0.05, "outer", 6, 18.0), (0.3, "inner", 4, np.inf), (0.15, "inner", 8, 20.0)],
+)
+def test_distribute_validated_solves_the_force_qp(mu, pyramid, n_facets, f_max_N):
+    """The QP model's forces are those of the QP built by hand, where the cones bind too."""
     rng = np.random.default_rng(5)
     feet = tripod_feet(0.0)
     com = rng.uniform(-0.08, 0.08, (30, 3))
     A = contact.contact_map(np.broadcast_to(feet, (30, 3, 3)), com)
     w = contact.paper_body_wrench(MASS_KG, com, rng.normal(0, 3.0, (30, 3)), com)
-    for kwargs in ({"mu": 0.05, "pyramid": "outer", "n_facets": 6, "f_max_N": 18.0}, {}):
-        model = "qp" if kwargs else "paper"
-        cones = contact.cone_options(3, **kwargs) if kwargs else None
-        batch = contact.distribute_validated(A, w, cones, fast=True)
-        public = contact.distribute_forces(A, w, model=model, **kwargs)
-        np.testing.assert_array_equal(batch.forces_world, public.forces_world)
-        np.testing.assert_array_equal(batch.status, public.status)
-        assert batch.model == model
+    cones = contact.cone_options(3, mu=mu, pyramid=pyramid, n_facets=n_facets, f_max_N=f_max_N)
+    mu_eff = mu * np.cos(np.pi / n_facets) if pyramid == "inner" else mu
+    reg = 1e-6  # the default
+    batch = contact.distribute_validated(A, w, cones, fast=True)
+    assert batch.model == "qp" and batch.forces_world.shape == (30, 3, 3)
+    binding = 0
+    for s in range(30):
+        expected, slack = _force_qp_by_hand(A[s], w[s], mu_eff, n_facets, 0.0, f_max_N, reg)
+        np.testing.assert_allclose(batch.forces_world[s].ravel(), expected, rtol=0, atol=1e-6)
+        binding += bool(np.any(slack > -1e-6))
+        residual = np.linalg.norm(A[s] @ batch.forces_world[s].ravel() - w[s])
+        assert batch.residual_norm[s] == pytest.approx(residual, rel=1e-9, abs=1e-12)
+        assert batch.balanced[s] == (residual <= max(1e-6, 1e-4 * np.linalg.norm(w[s])))
+    assert binding >= 5  # the cones or the bounds decide some of the samples
+    np.testing.assert_array_equal(batch.status, np.where(batch.balanced, 0, 1))
     with pytest.raises(InputError, match=r"cones are for 3 contacts, A has 2"):
         contact.distribute_validated(A[..., :6], w, contact.cone_options(3, mu=0.5), fast=True)
+
+
+def test_distribute_validated_paper_model_is_the_minimum_norm_solution():
+    rng = np.random.default_rng(5)
+    A, w = random_batch(rng, 30)
+    batch = contact.distribute_validated(A, w, None, fast=True)
+    expected = (np.linalg.pinv(A) @ w[..., None])[..., 0]
+    np.testing.assert_allclose(batch.forces_world.reshape(30, 9), expected, rtol=1e-9, atol=1e-9)
+    assert batch.model == "paper" and batch.solver is None
+    assert batch.status.tolist() == [0] * 30  # three feet balance any wrench
+
+
+def test_distribute_validated_checks_lists_and_batched_normals():
+    rng = np.random.default_rng(6)
+    A, w = random_batch(rng, 5)
+    # lists are arrays: the paper model's forces are the minimum-norm forces
+    batch = contact.distribute_validated(A.tolist(), w.tolist(), None)
+    expected = (np.linalg.pinv(A) @ w[..., None])[..., 0]
+    np.testing.assert_allclose(batch.forces_world.reshape(5, 9), expected, rtol=1e-9, atol=1e-9)
+    with pytest.raises(InputError, match=r"A must have shape \(N, 6, 3k\).*got \(5, 6\)"):
+        contact.distribute_validated(A[:, :, 0].tolist(), w, None)
+    # normals of 4 samples for maps of 5
+    normals = np.broadcast_to([0.0, 0.0, 1.0], (4, 3, 3))
+    cones = contact.cone_options(3, mu=0.5, normals=normals)
+    with pytest.raises(
+        InputError, match=r"cones have normals of 4 samples \(4, 3, 3\), A has 5"
+    ):
+        contact.distribute_validated(A, w, cones)
 
 
 def test_determinant_trace_equals_lapack_and_flags_singular_matrices():
@@ -751,4 +847,6 @@ def test_determinant_trace_equals_lapack_and_flags_singular_matrices():
     det, trace = determinant_trace(gram)
     np.testing.assert_allclose(trace, np.trace(gram, axis1=-2, axis2=-1), rtol=1e-14)
     np.testing.assert_allclose(det[4:], np.linalg.det(gram[4:]), rtol=1e-9)
-    assert np.all(det[:4] <= 1e-12 * trace[:4] ** 6)
+    # a pivot of the rank-2 matrices rounds to zero or below: the determinant is exactly 0
+    np.testing.assert_array_equal(det[:4], 0.0)
+    assert not contact._clearly_regular(gram[:4]).any()

@@ -130,7 +130,7 @@ def test_margins_ignore_what_they_do_not_read():
         ("few_legs", r"contact must have shape \(6, 4\).*\(6, 4, 3\), got \(6, 6\)"),
         ("few_samples", r"foot_positions_world must have shape .*\(6, n_legs, 3\).*\(5, 6, 3\)"),
         ("contact", r"contact must have shape \(6, 6\).*got \(6, 4\)"),
-        ("groups", r"groups name sample 6 or leg 6"),
+        ("groups", r"groups name samples 0 to 6 and legs 0 to 6.*6 samples and 6 legs"),
     ],
 )
 def test_margins_check_their_shapes(case, match):
@@ -150,6 +150,24 @@ def test_margins_check_their_shapes(case, match):
         groups = contact_groups(np.ones((7, 7), dtype=bool))
     with pytest.raises(InputError, match=match):
         support_margins(com, feet, contact, groups=groups)
+
+
+@pytest.mark.parametrize(
+    ("legs", "rows", "match"),
+    [
+        ([0, 1, 2], [-1, 0], r"groups name samples -1 to 0 and legs 0 to 2"),
+        ([0, -2, 3], [1, 2], r"groups name samples 1 to 2 and legs -2 to 3"),
+        ([0, 1, 2], [5, 6], r"groups name samples 5 to 6 and legs 0 to 2"),
+        ([4, 6], [0], r"groups name samples 0 to 0 and legs 4 to 6"),
+    ],
+)
+def test_margins_reject_groups_outside_the_samples_and_legs(legs, rows, match):
+    from hexdyn.analysis import support_margins
+
+    com, feet, contact = _random_support()
+    for groups in ([(np.array(legs), np.array(rows))], [(legs, rows)]):
+        with pytest.raises(InputError, match=match + r".*6 samples and 6 legs of contact"):
+            support_margins(com, feet, contact, groups=groups)
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])

@@ -416,3 +416,64 @@ def test_float32_and_fortran_inputs_give_the_float64_torques(robot):
         for arg in signature:
             if hasattr(arg, "dtype"):
                 assert str(arg.dtype) in ("float64", "int64") and arg.layout == "C", signature
+
+
+@pytest.mark.parametrize("bad", [10, 11, -2])
+def test_add_transpose_times_rejects_columns_outside_out(bad):
+    from hexdyn.torque_kernel import add_transpose_times
+
+    blocks = np.ones((4, 2, 3, 3))
+    columns = np.array([[0, 1, bad], [2, 3, -1]])
+    memory = np.zeros(80)
+    out = memory[:40].reshape(4, 10)  # nv = 10, then memory the kernel must not write
+    with pytest.raises(
+        InputError, match=rf"columns must lie in \[-1, 10\).*got {bad} at index \(0, 2\)"
+    ):
+        add_transpose_times(blocks, columns, np.ones((4, 2, 3)), out)
+    assert not memory.any()
+
+
+def test_add_transpose_times_with_every_valid_column_is_the_per_sample_product():
+    from hexdyn.torque_kernel import add_transpose_times
+
+    rng = np.random.default_rng(3)
+    blocks = rng.normal(size=(4, 2, 3, 3))
+    columns = np.array([[0, 9, -1], [9, 4, 5]])
+    forces = rng.normal(size=(4, 2, 3))
+    out = np.zeros((4, 10))
+    add_transpose_times(blocks, columns, forces, out)
+    expected = np.zeros((4, 10))
+    for s in range(4):
+        for leg in range(2):
+            for c in range(3):
+                if columns[leg, c] >= 0:
+                    expected[s, columns[leg, c]] += blocks[s, leg, :, c] @ forces[s, leg]
+    np.testing.assert_allclose(out, expected, rtol=1e-14, atol=1e-14)
+
+
+@pytest.mark.parametrize(
+    ("joints", "base", "match"),
+    [
+        ([0, 1, 5], [2], r"joints must lie in \[0, 5\).*got 5 at index 2"),
+        ([0, -1], [2], r"joints must lie in \[0, 5\).*got -1 at index 1"),
+        ([0, 1], [99], r"base must lie in \[0, 5\).*got 99 at index 0"),
+        ([0, 1], [3, -5], r"base must lie in \[0, 5\).*got -5 at index 1"),
+    ],
+)
+def test_split_torques_rejects_indices_outside_the_terms(joints, base, match):
+    from hexdyn.torque_kernel import split_torques
+
+    terms = np.ones((4, 5))
+    with pytest.raises(InputError, match=match):
+        split_torques(terms, terms, terms, terms, np.array(joints), np.array(base))
+
+
+def test_split_torques_of_valid_indices_is_the_per_row_sum():
+    from hexdyn.torque_kernel import split_torques
+
+    rng = np.random.default_rng(5)
+    m, h, g, f = rng.normal(size=(4, 3, 5))
+    joints, base = np.array([4, 0, 2]), np.array([1, 3])
+    tau, *_, residual = split_torques(m, h, g, f, joints, base)
+    np.testing.assert_allclose(tau, (m + h + g - f)[:, joints], rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(residual, (m + h + g - f)[:, base], rtol=1e-14, atol=1e-14)

@@ -197,7 +197,8 @@ def support_margins(
         NaN or inf.
 
     Raises:
-        InputError: the shapes do not agree, or ``groups`` names samples or legs beyond them.
+        InputError: the shapes do not agree, or ``groups`` names samples or legs outside
+            them (negative or beyond).
     """
     from hexdyn.stability_kernel import support_margins_of_group
 
@@ -206,13 +207,17 @@ def support_margins(
     margin = np.full(n, -np.inf)
     if groups is None:
         groups = contact_groups(down)
-    for legs, rows in groups:
+    n_legs = down.shape[1]
+    for group_legs, group_rows in groups:
+        legs, rows = np.asarray(group_legs), np.asarray(group_rows)
         if legs.size:
-            if rows.size and (rows.max() >= n or legs.max() >= down.shape[1]):
+            if rows.size and (
+                rows.min() < 0 or rows.max() >= n or legs.min() < 0 or legs.max() >= n_legs
+            ):
                 raise InputError(
-                    f"groups name sample {rows.max()} or leg {legs.max()}, beyond the {n} "
-                    f"samples and {down.shape[1]} legs of contact; pass "
-                    "groups=contact_groups(contact) or None"
+                    f"groups name samples {rows.min()} to {rows.max()} and legs {legs.min()} "
+                    f"to {legs.max()}, outside the {n} samples and {n_legs} legs of contact "
+                    "(indices from 0); pass groups=contact_groups(contact) or None"
                 )
             support_margins_of_group(com_world, foot_positions_world, rows, legs, margin)
     return margin
@@ -353,8 +358,10 @@ def analyze(
     pattern = resolve_gait(gait, robot.n_legs)
     say = progress or (lambda message: None)
     clock = time.perf_counter()
-    first_load = "numba" not in sys.modules  # the first analysis of a process loads kernels
-    if first_load:
+    # every analysis distributes forces with the compiled force kernel: not yet imported, this
+    # is the first analysis of the process, which loads (or first compiles) the kernels
+    planner_loaded = "hexdyn._planner_kernel" in sys.modules
+    if "hexdyn.force_kernel" not in sys.modules:
         say(
             "loading the compiled kernels (the first run on a machine compiles them, about "
             "15 s, and caches them)"
@@ -362,7 +369,11 @@ def analyze(
 
     motion = plan_motion(robot, pattern, rate_hz=rate_hz, cycles=cycles, plan=plan, method=method)
     n = len(motion.t)
-    loading = ", with loading the planner's kernels" if first_load else ""
+    loading = (
+        ", with loading the planner's kernels"
+        if not planner_loaded and "hexdyn._planner_kernel" in sys.modules
+        else ""
+    )
     say(f"planned {n} samples of {pattern.name} ({time.perf_counter() - clock:.2f} s{loading})")
 
     # one chunk: its groups are the motion's (the margins reuse them), its arrays the result's

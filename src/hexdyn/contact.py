@@ -630,15 +630,27 @@ def _regularized_solve(A: np.ndarray, w: np.ndarray, regularization: float) -> n
 
 
 def _regularized_svd_solve(A: np.ndarray, w: np.ndarray, regularization: float) -> np.ndarray:
-    """``A^T (A A^T + reg I)^-1 w = V diag(s / (s^2 + reg)) U^T w``, (N, 3k), for any finite A.
+    """``A^T (A A^T + reg I)^-1 w = V diag(g) U^T w`` from the SVD ``A = U S V^T``, (N, c).
+
+    ``g = s / (s^2 + reg)`` for each sample's singular values ``s > max(r, c) eps s_max``,
+    and 0 for the others (zero in exact arithmetic, left by rounding, whose ``1 / s`` would
+    amplify the rounding noise): the regularized minimum-norm solution to rounding, for any
+    finite ``A``. For a rank-deficient ``A`` it is ``pinv(A) w`` to a relative
+    ``reg / s_min^2`` of the smallest kept singular value.
 
     Args:
-        A: (N, r, c) matrices.
+        A: (N, r, c) finite matrices.
         w: (N, r) right-hand sides.
         regularization: reg > 0.
+
+    Returns:
+        (N, c) solutions.
     """
     u, s, vt = np.linalg.svd(A, full_matrices=False)
-    coefficients = s / (s * s + regularization) * np.einsum("nrm,nr->nm", u, w)
+    cutoff = max(A.shape[1:]) * np.finfo(float).eps * s[:, :1]
+    kept = s > cutoff
+    gain = np.divide(s, s * s + regularization, out=np.zeros_like(s), where=kept)
+    coefficients = gain * np.einsum("nrm,nr->nm", u, w)
     return np.einsum("nmc,nm->nc", vt, coefficients)
 
 
@@ -1245,7 +1257,7 @@ def distribute_validated(
     ``cones`` from :func:`cone_options`).
 
     Args:
-        A: (N, 6, 3k) finite contact maps.
+        A: (N, 6, 3k) finite contact maps (an array or nested sequences).
         w: (N, 6) finite wrenches, N then N·m.
         cones: the ``"qp"`` model's options for the k contacts, or None for ``"paper"``.
         fast: skip the solver where the closed form is feasible.
@@ -1256,9 +1268,10 @@ def distribute_validated(
         The forces (N, k, 3), their status and residuals (no ``strict`` check).
 
     Raises:
-        InputError: ``A`` is not (N, 6, 3k), ``w`` not (N, 6), or ``cones`` is for another k.
+        InputError: ``A`` is not (N, 6, 3k), ``w`` not (N, 6), or ``cones`` is for another k
+            or has batched normals of another N.
     """
-    n, rows, cols = A.shape if np.ndim(A) == 3 else (0, 0, 0)
+    n, rows, cols = np.shape(A) if np.ndim(A) == 3 else (0, 0, 0)
     if rows != 6 or cols % 3 or cols == 0 or np.shape(w) != (n, 6):
         raise InputError(
             f"A must have shape (N, 6, 3k) and w (N, 6), got {np.shape(A)} and {np.shape(w)}; "
@@ -1268,6 +1281,12 @@ def distribute_validated(
         raise InputError(
             f"cones are for {cones.k} contacts, A has {cols // 3}; build them with "
             f"cone_options({cols // 3}, ...)"
+        )
+    if cones is not None and cones.normals.ndim == 3 and cones.normals.shape[0] != n:
+        raise InputError(
+            f"cones have normals of {cones.normals.shape[0]} samples {cones.normals.shape}, "
+            f"A has {n}; build them with cone_options(..., n_samples={n}) of (N, k, 3) normals "
+            "of these samples"
         )
     from hexdyn.force_kernel import residuals
 

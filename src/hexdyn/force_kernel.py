@@ -27,7 +27,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from hexdyn.errors import InputError
+from hexdyn._kernel_arrays import check_output
 
 #: Samples factored together by :func:`gram_solve` (its temporaries stay in the L1/L2 cache).
 _GRAM_BLOCK = 64
@@ -408,13 +408,7 @@ def scatter_feet(out: np.ndarray, rows: np.ndarray, legs: np.ndarray, values: np
         InputError: ``out`` is not a writable C-contiguous float64 array (it would not be
             written).
     """
-    if not (
-        isinstance(out, np.ndarray)
-        and out.dtype == np.float64
-        and out.flags.c_contiguous
-        and out.flags.writeable
-    ):
-        raise InputError("scatter_feet: out must be a writable C-contiguous float64 array")
+    check_output(out, "scatter_feet: out")
     _scatter_kernel(
         np.ascontiguousarray(values, dtype=float).reshape(len(rows), 3 * len(legs)),
         np.ascontiguousarray(rows, dtype=np.int64),

@@ -11,8 +11,8 @@ disk):
 
 Both wrappers convert their inputs to C-contiguous float64 (int64 for indices) arrays, so that
 each kernel has one compiled variant and computes in double precision, and check the shapes
-the kernels read. They do not check the indices: the v indices given must lie within the
-arrays (the callers in :mod:`hexdyn.dynamics` and :mod:`hexdyn.torques` check or build them).
+the kernels read, and that the v indices given lie within the arrays (an index out of range
+would read or write outside them).
 """
 
 from __future__ import annotations
@@ -22,6 +22,26 @@ import numpy as np
 
 from hexdyn._kernel_arrays import check_output
 from hexdyn.errors import InputError
+
+
+def _check_indices(function: str, name: str, indices: np.ndarray, low: int, high: int) -> None:
+    """InputError unless every entry of the int array ``indices`` lies in ``[low, high)``.
+
+    Args:
+        function: the checking function, for the message.
+        name: the name of ``indices``, for the message.
+        indices: int array of any shape (a few entries: checked in O(size)).
+        low: the smallest valid index.
+        high: one past the largest valid index.
+    """
+    if indices.size and (indices.min() < low or indices.max() >= high):
+        where = tuple(int(i) for i in np.argwhere((indices < low) | (indices >= high))[0])
+        at = where[0] if len(where) == 1 else where
+        raise InputError(
+            f"{function}: {name} must lie in [{low}, {high}), v indices of the (N, {high}) "
+            f"arrays, got {indices[where]} at index {at}; pass v indices of the robot's model "
+            f"(nv = {high})"
+        )
 
 
 @numba.njit(cache=True)
@@ -50,9 +70,8 @@ def add_transpose_times(
     """Add ``J_leg^T f_leg`` of every leg to a generalized force, in place.
 
     The inputs are converted to C-contiguous float64 (int64 for ``columns``) arrays, so that
-    one compiled variant serves every caller, and their shapes are checked. Unchecked: the
-    column indices must lie in ``[-1, nv)`` (:class:`hexdyn.dynamics.FootJacobianBlocks`
-    checks them against ``nv`` before calling).
+    one compiled variant serves every caller, and their shapes and the column indices are
+    checked.
 
     Args:
         blocks: (N, n_legs, 3, c) the Jacobian columns of each leg (m/rad or dimensionless).
@@ -61,8 +80,8 @@ def add_transpose_times(
         out: (N, nv) C-contiguous float64 generalized forces, added to.
 
     Raises:
-        InputError: the shapes do not agree, or ``out`` is not a writable C-contiguous
-            float64 array.
+        InputError: the shapes do not agree, a column index is not in ``[-1, nv)``, or
+            ``out`` is not a writable C-contiguous float64 array.
     """
     blocks = np.ascontiguousarray(blocks, dtype=float)
     columns = np.ascontiguousarray(columns, dtype=np.int64)
@@ -82,6 +101,7 @@ def add_transpose_times(
             f"(N, n_legs, 3) and out (N, nv) must agree, got {blocks.shape}, {columns.shape}, "
             f"{forces.shape} and {out.shape}"
         )
+    _check_indices("add_transpose_times", "columns", columns, -1, out.shape[1])
     _add_transpose_times_kernel(blocks, columns, forces, out)
 
 
@@ -143,11 +163,9 @@ def split_torques(
         ``tau = M + H + G + F``) and the base residual ``M + H + G - J^T f`` in the base rows,
         (N, n_base).
 
-    Unchecked: ``joints`` and ``base`` must lie in ``[0, nv)`` (the rows of the robot's
-    model, :mod:`hexdyn.torques`).
-
     Raises:
-        InputError: the four terms are not arrays of one (N, nv) shape, or the indices not 1-D.
+        InputError: the four terms are not arrays of one (N, nv) shape, or the indices are
+            not 1-D or not in ``[0, nv)``.
     """
     inertial, nonlinear, gravity, contact = terms = [
         np.ascontiguousarray(x, dtype=float) for x in (inertial, nonlinear, gravity, contact)
@@ -159,6 +177,8 @@ def split_torques(
             "split_torques: inertial, nonlinear, gravity and contact must all be (N, nv), "
             f"joints and base 1-D, got {[x.shape for x in terms]} and {[x.shape for x in rows]}"
         )
+    for name, indices in (("joints", joints), ("base", base)):
+        _check_indices("split_torques", name, indices, 0, shape[1])
     n = shape[0]
     n_joints, n_base = len(joints), len(base)
     tau, part_m, part_h, part_g, part_f = (np.empty((n, n_joints)) for _ in range(5))
