@@ -133,9 +133,8 @@ def torques_from_terms(
         )
     from hexdyn.torque_kernel import split_torques
 
-    forces = _check_forces(robot, foot_forces, terms.n_samples, single=False)
-    # J^T f summed over the feet, (N, nv)
-    contact = terms.jacobian_transpose_times(forces)
+    # J^T f summed over the feet, (N, nv); the forces' shape and values are checked there
+    contact = terms.jacobian_transpose_times(foot_forces)
     rows: _Rows = per_robot(robot, "torque_rows", lambda: _Rows(robot))
     tau, inertial, nonlinear, gravity, contact_joints, base_residual = split_torques(
         terms.inertial, terms.nonlinear_h, terms.gravity, contact, rows.joints, rows.base
