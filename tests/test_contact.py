@@ -850,3 +850,24 @@ def test_determinant_trace_equals_lapack_and_flags_singular_matrices():
     # a pivot of the rank-2 matrices rounds to zero or below: the determinant is exactly 0
     np.testing.assert_array_equal(det[:4], 0.0)
     assert not contact._clearly_regular(gram[:4]).any()
+
+
+@pytest.mark.parametrize("reg", [1e-18, 1e-16, 1e-14, 1e-12, 1e-10, 1e-8, 1e-6])
+def test_regularized_forces_of_a_rank_deficient_map_are_pinv_within_the_ridge_bias(reg):
+    """A repeated foot (two contact points: rank 5) at any reg: pinv(A) w, up to its bias.
+
+    The regularized solution differs from the minimum-norm one by at most ``reg / s_min^2``
+    relative (s_min the smallest nonzero singular value of A); rounding may add 1e-6.
+    """
+    rng = np.random.default_rng(5)
+    feet = rng.normal(scale=0.2, size=(60, 3, 3))
+    feet[:, 2] = feet[:, 1]  # two feet at one point
+    A = contact.contact_map(feet, np.zeros((60, 3)))
+    w = rng.normal(size=(60, 6)) * 20.0
+    forces = contact.regularized_forces(A, w, reg).reshape(60, -1)
+    for A_i, w_i, f_i in zip(A, w, forces, strict=True):
+        s = np.linalg.svd(A_i, compute_uv=False)
+        s_min = s[s > 1e-10 * s[0]][-1]
+        expected = np.linalg.pinv(A_i, rcond=1e-10) @ w_i
+        allowed = (1e-6 + 10.0 * reg / s_min**2) * np.abs(expected).max()
+        np.testing.assert_allclose(f_i, expected, rtol=0, atol=allowed)

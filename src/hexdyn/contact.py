@@ -616,9 +616,10 @@ def _regularized_solve(A: np.ndarray, w: np.ndarray, regularization: float) -> n
     """``A^T (A A^T + reg I)^-1 w`` batched: (N, 3k), factored in compiled code.
 
     ``A A^T + reg I`` is positive definite (reg > 0): Cholesky, sample by sample
-    (:func:`hexdyn.force_kernel.gram_solve`). Where a pivot rounds to zero or below (a rank
-    deficient ``A`` with ``reg`` below the rounding of ``A A^T``), the sample is solved from
-    the singular values of ``A`` instead (:func:`_regularized_svd_solve`).
+    (:func:`hexdyn.force_kernel.gram_solve`). Where a pivot falls below
+    :data:`hexdyn.force_kernel.PIVOT_RTOL` of the largest diagonal entry (a nearly rank
+    deficient ``A`` with a ``reg`` too small to condition ``A A^T``), the sample is solved
+    from the singular values of ``A`` instead (:func:`_regularized_svd_solve`).
     """
     from hexdyn.force_kernel import gram_solve
 

@@ -6,8 +6,8 @@ these kernels work one sample at a time in compiled code (numba, compiled on fir
 cached on disk):
 
 * :func:`gram_solve`: ``A^T (A A^T + reg I)^-1 w`` by Cholesky, saying where the factorisation
-  failed (a matrix that is not numerically positive definite), so the caller can solve those
-  samples another way;
+  failed or was too ill-conditioned to trust (a pivot below :data:`PIVOT_RTOL` of the largest
+  diagonal entry), so the caller can solve those samples another way;
 * :func:`violated_rows`: which samples violate shared linear constraints;
 * :func:`residuals`: ``A x - w``, its norm and the balance test;
 * :func:`contact_maps`, :func:`transposed_blocks`: the matrices ``A`` of some feet of some
@@ -32,12 +32,18 @@ from hexdyn._kernel_arrays import check_output
 #: Samples factored together by :func:`gram_solve` (its temporaries stay in the L1/L2 cache).
 _GRAM_BLOCK = 64
 
+#: Smallest Cholesky pivot :func:`gram_solve` accepts, relative to the largest diagonal entry
+#: of ``A A^T + reg I``: below it the normal equations are too ill-conditioned for their
+#: solution to be trusted (its rounding error grows as the inverse of that ratio).
+PIVOT_RTOL = 1e-8
+
 
 @numba.njit(cache=True, error_model="numpy")
 def _gram_solve_kernel(  # pragma: no cover - compiled; tested through gram_solve
     A: np.ndarray,
     w: np.ndarray,
     regularization: float,
+    pivot_rtol: float,
     block: int,
     x: np.ndarray,
     factored: np.ndarray,
@@ -51,6 +57,7 @@ def _gram_solve_kernel(  # pragma: no cover - compiled; tested through gram_solv
     lower = np.empty((rows, rows, block))
     lam = np.empty((rows, block))
     total_t = np.empty(block)
+    floor_t = np.empty(block)
     ok = np.empty(block, dtype=np.bool_)
     for start in range(0, n, block):
         m = min(block, n - start)
@@ -69,8 +76,13 @@ def _gram_solve_kernel(  # pragma: no cover - compiled; tested through gram_solv
                         gram[i, j, t] += a_t[i, c, t] * a_t[j, c, t]
             for t in range(m):
                 gram[i, i, t] += regularization
-        # Cholesky: gram = L L^T; a sample whose pivot is not > 0 is flagged (its values are
-        # then garbage, never read)
+        for t in range(m):
+            floor_t[t] = 0.0
+        for i in range(rows):
+            for t in range(m):
+                floor_t[t] = max(floor_t[t], pivot_rtol * gram[i, i, t])
+        # Cholesky: gram = L L^T; a sample whose pivot is not above the floor is flagged (its
+        # values are then garbage, never read)
         for j in range(rows):
             for t in range(m):
                 total_t[t] = gram[j, j, t]
@@ -78,7 +90,7 @@ def _gram_solve_kernel(  # pragma: no cover - compiled; tested through gram_solv
                 for t in range(m):
                     total_t[t] -= lower[j, c, t] * lower[j, c, t]
             for t in range(m):
-                if not total_t[t] > 0.0:
+                if not (total_t[t] > floor_t[t] and total_t[t] > 0.0):
                     ok[t] = False
                 lower[j, j, t] = np.sqrt(total_t[t])
             for i in range(j + 1, rows):
@@ -131,14 +143,15 @@ def gram_solve(
 
     Returns:
         ``x`` (N, c) and ``factored`` (N,) bool, False where ``A A^T + reg I`` is not
-        numerically positive definite (``x`` is 0 there).
+        numerically positive definite or a Cholesky pivot is at most :data:`PIVOT_RTOL`
+        times its largest diagonal entry (``x`` is 0 there: solve those samples another way).
     """
     A = np.ascontiguousarray(A, dtype=float)
     w = np.ascontiguousarray(w, dtype=float)
     n, _, cols = A.shape
     x = np.empty((n, cols))
     factored = np.empty(n, dtype=np.bool_)
-    _gram_solve_kernel(A, w, float(regularization), _GRAM_BLOCK, x, factored)
+    _gram_solve_kernel(A, w, float(regularization), PIVOT_RTOL, _GRAM_BLOCK, x, factored)
     return x, factored
 
 
