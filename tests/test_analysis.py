@@ -182,8 +182,18 @@ def test_tiny_friction_is_reported_not_hidden(robot):
     assert result.summary()["force_status_counts"]["unbalanced"] == int(ramps.sum())
 
 
-def test_stability_margin_is_positive_for_the_papers_tripod(qp):
+def test_stability_margin_is_positive_for_the_papers_tripod(robot, qp):
+    from hexdyn.stability import stability_margin
+
     assert qp.stability_margin.min() > 0.03
+    # against Pinocchio's centre of mass and foot placements and one hull per sample
+    model, data = robot.model, robot.model.createData()
+    for k in range(0, len(qp.t), 13):
+        com = pin.centerOfMass(model, data, qp.q[k])
+        pin.updateFramePlacements(model, data)
+        feet = np.array([data.oMf[leg.foot_frame_id].translation for leg in robot.legs])
+        expected = stability_margin(com[:2], feet[qp.contact[k], :2])
+        assert qp.stability_margin[k] == pytest.approx(expected, abs=1e-9)
 
 
 def test_summary_and_exports(tmp_path, qp):

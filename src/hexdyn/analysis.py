@@ -39,7 +39,7 @@ from hexdyn.motion import Motion, plan_motion, resolve_gait
 from hexdyn.plan import GaitPlan
 from hexdyn.result import GaitAnalysis
 from hexdyn.stability import stability_over_time
-from hexdyn.torques import torques_from_terms
+from hexdyn.torques import TERM_NAMES, torques_from_terms
 
 FORCE_MODELS = ("paper", "qp", "whole-body")
 Progress = Callable[[str], None]
@@ -181,10 +181,10 @@ def support_margins(
     inside, the hull outside; minus the distance to the segment or point when the feet are
     collinear; ``-inf`` with no foot down), sample by sample in compiled code
     (:mod:`hexdyn.stability_kernel`), each contact pattern in one call. An edge of the hull
-    is a pair of feet with every other foot on its left (within 1e-15 m^2, the hull's
-    collinearity tolerance); inside means on the left of every edge, and the distance outside
-    is the distance to the nearest segment between two feet (all of them lie in the hull, the
-    hull's edges among them).
+    is a pair of feet with every other foot on its left (within
+    :data:`hexdyn.stability.TURN_TOL_M2`, the hull's collinearity tolerance); inside means on
+    the left of every edge, and the distance outside is the distance to the nearest segment
+    between two feet (all of them lie in the hull, the hull's edges among them).
 
     Args:
         com_world: (N, 3) centre of mass, m, world frame.
@@ -384,7 +384,7 @@ def analyze(
         status = np.zeros(n, dtype=np.int8)
         residual = np.zeros(n)
         tau = np.zeros((n, n_joints))
-        term_arrays = {key: np.zeros((n, n_joints)) for key in ("M", "H", "G", "F")}
+        term_arrays = {key: np.zeros((n, n_joints)) for key in TERM_NAMES}
         base_residual = np.zeros((n, 6 if robot.floating_base else 0))
         feet = np.zeros((n, robot.n_legs, 3))
         com = np.zeros((n, 3))
@@ -397,7 +397,7 @@ def analyze(
         tau_chunk, parts = torques_from_terms(robot, terms, f)
         if groups is not None:
             foot_forces, status, residual, tau = f, s, r, tau_chunk
-            term_arrays = {key: parts[key] for key in ("M", "H", "G", "F")}
+            term_arrays = {key: parts[key] for key in TERM_NAMES}
             base_residual = parts.base_residual
             feet, com = terms.foot_positions_world, terms.com_world
         else:

@@ -394,6 +394,33 @@ def _check_normals(normals: Any, k: int, max_batch_dims: int) -> np.ndarray:
     return np.broadcast_to(n, (*n.shape[:-2], k, 3)) if n.ndim >= 2 else np.tile(n, (k, 1))
 
 
+def _cone_parameters(
+    k: int,
+    mu: Any,
+    normals: Any,
+    n_facets: Any,
+    pyramid: str,
+    f_min_N: Any,
+    f_max_N: Any,
+    regularization: Any,
+    *,
+    max_batch_dims: int,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The checked cone parameters of :func:`build_force_qp` and :func:`cone_options`.
+
+    Returns:
+        Unit normals (..., k, 3), ``mu_eff``, ``f_min`` and ``f_max`` (k,).
+
+    Raises:
+        InputError: bad normals, unknown pyramid.
+        ParameterError: mu, n_facets, bounds or regularization out of range.
+    """
+    _check_cone_options(n_facets, pyramid, regularization)
+    mu_eff = effective_friction(_check_mu(mu, k), int(n_facets), pyramid)
+    f_min, f_max = _check_bounds(f_min_N, f_max_N, k)
+    return _check_normals(normals, k, max_batch_dims), mu_eff, f_min, f_max
+
+
 # --------------------------------------------------------------------------------------------
 # Wrench balance and the paper model
 # --------------------------------------------------------------------------------------------
@@ -839,11 +866,10 @@ def build_force_qp(
         )
     A2, w1 = np.array(A3[0]), np.array(w2[0])
     k = A2.shape[1] // 3
-    _check_cone_options(n_facets, pyramid, regularization)
-    mu_k = _check_mu(mu, k)
-    f_min, f_max = _check_bounds(f_min_N, f_max_N, k)
-    unit_normals = np.array(_check_normals(normals, k, 1))
-    mu_eff = effective_friction(mu_k, int(n_facets), pyramid)
+    unit_normals, mu_eff, f_min, f_max = _cone_parameters(
+        k, mu, normals, n_facets, pyramid, f_min_N, f_max_N, regularization, max_batch_dims=1
+    )
+    unit_normals = np.array(unit_normals)
     G, h = _constraint_rows(unit_normals, mu_eff, f_min, f_max, int(n_facets))
     P = A2.T @ A2 + regularization * np.eye(3 * k)
     return ForceProblem(
@@ -1221,10 +1247,9 @@ def cone_options(
         ParameterError: mu, n_facets, bounds or regularization out of range.
         SolverError: unknown or missing solver.
     """
-    _check_cone_options(n_facets, pyramid, regularization)
-    mu_eff = effective_friction(_check_mu(mu, k), int(n_facets), pyramid)
-    f_min, f_max = _check_bounds(f_min_N, f_max_N, k)
-    unit_normals = _check_normals(normals, k, 2)
+    unit_normals, mu_eff, f_min, f_max = _cone_parameters(
+        k, mu, normals, n_facets, pyramid, f_min_N, f_max_N, regularization, max_batch_dims=2
+    )
     if n_samples is not None and unit_normals.ndim == 3 and unit_normals.shape[0] != n_samples:
         raise InputError(
             f"normals {unit_normals.shape} and A ({n_samples}, 6, {3 * k}) have different "

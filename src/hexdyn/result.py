@@ -8,9 +8,10 @@ from typing import Any
 import numpy as np
 
 from hexdyn.model.robot import Robot
+from hexdyn.torques import TERM_NAMES
 
-#: Keys of :attr:`GaitAnalysis.tau_terms`: inertial, Coriolis/centrifugal, gravity, contact.
-TERM_KEYS = ("M", "H", "G", "F")
+#: Keys of :attr:`GaitAnalysis.tau_terms` (:data:`hexdyn.torques.TERM_NAMES`).
+TERM_KEYS = TERM_NAMES
 
 
 @dataclass(frozen=True, eq=False)

@@ -15,6 +15,9 @@ import numpy as np
 
 from hexdyn.errors import InputError
 
+#: Collinearity tolerance of the hull, m^2: a foot within it of an edge's line is on the line.
+TURN_TOL_M2 = 1e-15
+
 
 def convex_hull_2d(points_xy: np.ndarray) -> np.ndarray:
     """Convex hull of 2-D points, counter-clockwise, without repeated end point.
@@ -34,12 +37,12 @@ def convex_hull_2d(points_xy: np.ndarray) -> np.ndarray:
 
     lower: list[np.ndarray] = []
     for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 1e-15:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= TURN_TOL_M2:
             lower.pop()
         lower.append(p)
     upper: list[np.ndarray] = []
     for p in pts[::-1]:
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 1e-15:
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= TURN_TOL_M2:
             upper.pop()
         upper.append(p)
     return np.array(lower[:-1] + upper[:-1])

@@ -17,9 +17,7 @@ import numba
 import numpy as np
 
 from hexdyn._kernel_arrays import check_output
-
-#: Collinearity tolerance of the hull, m^2: a foot within it of an edge's line is on the line.
-TURN_TOL_M2 = 1e-15
+from hexdyn.stability import TURN_TOL_M2
 
 
 @numba.njit(cache=True)

@@ -95,11 +95,6 @@ def _base_rows(robot: Robot) -> np.ndarray:
     return np.zeros(0, dtype=int)
 
 
-def _check_forces(robot: Robot, foot_forces: object, n_samples: int, single: bool) -> np.ndarray:
-    """Foot forces as (N, n_legs, 3) float, validated."""
-    return checked_foot_forces(foot_forces, n_samples, robot.n_legs, single=single)
-
-
 def torques_from_terms(
     robot: Robot, terms: DynamicsTerms, foot_forces: np.ndarray
 ) -> tuple[np.ndarray, TorqueTerms]:
@@ -135,9 +130,14 @@ def torques_from_terms(
 
     # J^T f summed over the feet, (N, nv); the forces' shape and values are checked there
     contact = terms.jacobian_transpose_times(foot_forces)
-    rows: _Rows = per_robot(robot, "torque_rows", lambda: _Rows(robot))
+    layout = _layout(robot)
     tau, inertial, nonlinear, gravity, contact_joints, base_residual = split_torques(
-        terms.inertial, terms.nonlinear_h, terms.gravity, contact, rows.joints, rows.base
+        terms.inertial,
+        terms.nonlinear_h,
+        terms.gravity,
+        contact,
+        layout.joint_index,
+        layout.base_index,
     )
     return tau, TorqueTerms(
         M=inertial,
@@ -145,23 +145,8 @@ def torques_from_terms(
         G=gravity,
         F=contact_joints,
         base_residual=base_residual,
-        joint_names=rows.joint_names,
+        joint_names=layout.joint_names,
     )
-
-
-class _Rows:
-    """The rows of the torque split, read once per robot.
-
-    Attributes:
-        joints: (n_joints,) int, the v index of each leg joint, in ``robot.joint_names`` order.
-        base: (6,) or (0,) int, the v indices of the floating base.
-        joint_names: the names of the leg joints.
-    """
-
-    def __init__(self, robot: Robot) -> None:
-        self.joints = robot.idx_v_joints
-        self.base = _base_rows(robot)
-        self.joint_names = robot.joint_names
 
 
 def joint_torques(
@@ -222,15 +207,12 @@ def joint_torques(
                     f"for all inputs), got {np.shape(x)}"
                 )
     terms = compute_dynamics_terms(robot, q, v, a, method=method)
-    forces = _check_forces(robot, foot_forces, terms.n_samples, single=single)
+    forces = checked_foot_forces(foot_forces, terms.n_samples, robot.n_legs, single=single)
     tau, parts = torques_from_terms(robot, terms, forces)
     if not single:
         return tau, parts
     return tau[0], TorqueTerms(
-        M=parts["M"][0],
-        H=parts["H"][0],
-        G=parts["G"][0],
-        F=parts["F"][0],
+        **{name: parts[name][0] for name in TERM_NAMES},
         base_residual=parts.base_residual[0],
         joint_names=parts.joint_names,
     )
@@ -238,16 +220,31 @@ def joint_torques(
 
 # --------------------------------------------------------------------------- one state
 class _Layout:
-    """What a single torque query reads from the robot, gathered once per robot."""
+    """What a torque query reads from the robot, gathered once per robot (:func:`_layout`).
+
+    Attributes:
+        joint_index: (n_joints,) int, the v index of each leg joint, in ``robot.joint_names``
+            order.
+        base_index: (6,) or (0,) int, the v indices of the floating base.
+        joints, base: the same indices as slices when they are consecutive.
+    """
 
     def __init__(self, robot: Robot) -> None:
         model = robot.model
-        self.joints = _as_slice(robot.idx_v_joints)
-        self.base = _as_slice(_base_rows(robot))
+        self.joint_index = robot.idx_v_joints
+        self.base_index = _base_rows(robot)
+        self.joints = _as_slice(self.joint_index)
+        self.base = _as_slice(self.base_index)
         self.feet = [leg.foot_frame_id for leg in robot.legs]
         self.joint_names = robot.joint_names
         self.quaternions = [start for _, start in _quaternion_slices(model)]
         self.nq, self.nv, self.n_legs = model.nq, model.nv, robot.n_legs
+
+
+def _layout(robot: Robot) -> _Layout:
+    """The :class:`_Layout` of a robot, built on its first torque query."""
+    layout: _Layout = per_robot(robot, "torque_layout", lambda: _Layout(robot))
+    return layout
 
 
 def _as_slice(index: np.ndarray) -> slice | np.ndarray:
@@ -267,7 +264,7 @@ def _one_state(
     Returns None when a check fails (or cannot be decided quickly, e.g. values whose sum
     overflows): the general path then checks again and raises with its messages.
     """
-    layout: _Layout = per_robot(robot, "torque_layout", lambda: _Layout(robot))
+    layout = _layout(robot)
     try:
         q_arr = np.asarray(q, dtype=float)
         v_arr = np.asarray(v, dtype=float)
@@ -303,8 +300,7 @@ def _one_state(
             contact += pin.getFrameJacobian(model, data, frame, world)[:3].T @ force
     except (RuntimeError, ValueError, TypeError) as exc:
         raise ModelError(
-            f"Pinocchio failed computing the dynamics terms of {model.name!r} (fast method): "
-            f"{exc}"
+            f"Pinocchio failed computing the dynamics terms of {model.name!r} (fast method): {exc}"
         ) from exc
     joints, base = layout.joints, layout.base
     inertial = rnea - nle
