@@ -4,7 +4,6 @@ differences, the DH Jacobians, and the input checks."""
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -13,55 +12,27 @@ import pytest
 from hexdyn import dynamics
 from hexdyn.dynamics import DynamicsTerms, check_states, compute_dynamics_terms
 from hexdyn.errors import InputError, ModelError
-from hexdyn.model import load_robot
-
-FIELDS = (
-    "inertial",
-    "nonlinear_h",
-    "gravity",
-    "rnea",
-    "foot_jacobians",
-    "foot_positions_world",
-    "com_world",
-)
-
-
-def random_states(robot, n, rng, *, base_identity=False):
-    """n random states: base anywhere near the origin, joints within their limits."""
-    model = robot.model
-    q = np.empty((n, model.nq))
-    joints = robot.idx_q_joints
-    q[:, joints] = rng.uniform(
-        model.lowerPositionLimit[joints], model.upperPositionLimit[joints], (n, joints.size)
-    )
-    if robot.floating_base:
-        q[:, :3] = rng.uniform(-0.3, 0.3, (n, 3))
-        quat = rng.normal(size=(n, 4))
-        q[:, 3:7] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
-        if base_identity:
-            q[:, :7] = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
-    v = rng.normal(size=(n, model.nv))
-    a = rng.normal(size=(n, model.nv))
-    return q, v, a
+from hexdyn.model import example_robot_urdf, load_robot
+from references import DYNAMICS_FIELDS as FIELDS
+from references import pinocchio_feet, random_states
 
 
 def base_rotation(q):
     return pin.XYZQUATToSE3(q[:7]).rotation
 
 
-def foot_positions_pin(robot, data, q):
-    pin.framesForwardKinematics(robot.model, data, q)
-    return np.array([data.oMf[leg.foot_frame_id].translation for leg in robot.legs])
+N_STATES = dynamics.LOOP_MAX_SAMPLES + 4  # a batch: not computed state by state
 
 
 @pytest.fixture(scope="module")
 def states(robot):
-    return random_states(robot, 12, np.random.default_rng(7))
+    return random_states(robot, N_STATES, np.random.default_rng(7))
 
 
-@pytest.fixture(scope="module")
-def fast_terms(robot, states):
-    return compute_dynamics_terms(robot, *states, method="fast")
+@pytest.fixture(scope="module", params=[2, None], ids=["pinocchio-rnea", "compiled"])
+def fast_terms(robot, states, request):
+    """Both batched fast paths: Pinocchio's RNEA with compiled G and kinematics, all compiled."""
+    return compute_dynamics_terms(robot, *states, method="fast", n_threads=request.param)
 
 
 @pytest.fixture(scope="module")
@@ -70,7 +41,7 @@ def reference_terms(robot, states):
 
 
 def test_shapes_and_method(robot, fast_terms):
-    n, nv, n_legs = 12, robot.model.nv, robot.n_legs
+    n, nv, n_legs = N_STATES, robot.model.nv, robot.n_legs
     assert fast_terms.inertial.shape == (n, nv)
     assert fast_terms.nonlinear_h.shape == (n, nv)
     assert fast_terms.gravity.shape == (n, nv)
@@ -157,17 +128,9 @@ def test_fast_equals_reference_fixed_and_floating_base(floating_base):
         )
 
 
-def _example_robot_data_urdf(relative):
-    share = Path(pin.__file__).resolve().parents[4] / "share" / "example-robot-data" / "robots"
-    path = share / relative
-    if not path.is_file():
-        pytest.skip(f"example-robot-data's {relative} is not installed")
-    return path
-
-
 def test_fast_equals_reference_on_a_quadruped():
     """solo12: revolute joints about x and y, legs in a different tree order."""
-    robot = load_robot(_example_robot_data_urdf("solo_description/robots/solo12.urdf"))
+    robot = load_robot(example_robot_urdf("solo12"))
     states = random_states(robot, 4, np.random.default_rng(11))
     fast = compute_dynamics_terms(robot, *states)
     reference = compute_dynamics_terms(robot, *states, method="reference")
@@ -217,18 +180,17 @@ def test_gravity_base_force_is_the_weight(robot, states, fast_terms):
 
 def test_foot_jacobians_are_finite_differences_of_the_foot_positions(robot, states, fast_terms):
     model = robot.model
-    data = model.createData()
     eps = 1e-6
     for k, q in enumerate(states[0][:4]):
         np.testing.assert_allclose(
-            fast_terms.foot_positions_world[k], foot_positions_pin(robot, data, q), atol=1e-12
+            fast_terms.foot_positions_world[k], pinocchio_feet(robot, [q])[0], atol=1e-12
         )
         numeric = np.empty((robot.n_legs, 3, model.nv))
         for i in range(model.nv):
             step = np.zeros(model.nv)
             step[i] = eps
-            up = foot_positions_pin(robot, data, pin.integrate(model, q, step))
-            down = foot_positions_pin(robot, data, pin.integrate(model, q, -step))
+            up = pinocchio_feet(robot, [pin.integrate(model, q, step)])[0]
+            down = pinocchio_feet(robot, [pin.integrate(model, q, -step)])[0]
             numeric[:, :, i] = (up - down) / (2.0 * eps)
         np.testing.assert_allclose(fast_terms.foot_jacobians[k], numeric, rtol=0, atol=1e-8)
 
@@ -236,7 +198,9 @@ def test_foot_jacobians_are_finite_differences_of_the_foot_positions(robot, stat
 @pytest.mark.parametrize("base_identity", [True, False])
 @pytest.mark.parametrize("method", ["fast", "reference"])
 def test_leg_columns_equal_the_dh_jacobian(robot, kinematics, base_identity, method):
-    q, v, a = random_states(robot, 6, np.random.default_rng(5), base_identity=base_identity)
+    q, v, a = random_states(
+        robot, N_STATES, np.random.default_rng(5), base="identity" if base_identity else "random"
+    )
     terms = compute_dynamics_terms(robot, q, v, a, method=method)
     for leg_index, (leg, kin) in enumerate(zip(robot.legs, kinematics, strict=True)):
         q_leg = q[:, list(leg.idx_q)]
@@ -347,7 +311,8 @@ def test_pinocchio_failure_is_a_model_error(robot, states, monkeypatch):
 def test_dynamics_terms_checks_its_shapes(fast_terms):
     fields = {field: getattr(fast_terms, field) for field in FIELDS}
     fields["gravity"] = fields["gravity"][:, :5]
-    with pytest.raises(InputError, match=r"DynamicsTerms.gravity must have shape \(12, 24\)"):
+    shape = rf"\({N_STATES}, 24\)"
+    with pytest.raises(InputError, match=rf"DynamicsTerms.gravity must have shape {shape}"):
         DynamicsTerms(**fields)
     fields = {field: getattr(fast_terms, field) for field in FIELDS}
     fields["inertial"] = fields["inertial"][0]
@@ -442,28 +407,23 @@ def test_jacobian_transpose_times_checks_the_forces(forces, match):
         assert "InputError" in line and re.search(match, line), line
 
 
-def test_block_transpose_times_refuses_columns_beyond_nv():
-    code = (
-        "import numpy as np, hexdyn\n"
-        "from hexdyn.dynamics import compute_dynamics_terms\n"
-        "from hexdyn.errors import InputError\n"
-        "robot = hexdyn.load_robot()\n"
-        "q = np.tile(robot.neutral_configuration(), (20, 1))\n"
-        "v = np.zeros((20, robot.model.nv))\n"
-        "blocks = compute_dynamics_terms(robot, q, v, v).foot_jacobian_blocks\n"
-        "for nv in (5, 23):\n"
-        "    try:\n"
-        "        blocks.transpose_times(np.ones((20, 6, 3)), nv)\n"
-        "        print('no error')\n"
-        "    except InputError as exc:\n"
-        "        print('InputError', exc)\n"
-    )
-    result = _run_isolated(code)
-    assert result.returncode == 0, result.stderr[-2000:]
-    lines = result.stdout.splitlines()
-    assert len(lines) == 2
-    assert all(line.startswith("InputError") and "column 23" in line for line in lines), lines
-    assert "nv = 5" in lines[0] and "nv = 23" in lines[1]
+def test_foot_jacobian_blocks_refuse_columns_beyond_nv(robot, states):
+    """The blocks name v index 23: no Jacobian of nv <= 23, no terms of nv <= 23."""
+    terms = compute_dynamics_terms(robot, *states)
+    blocks = terms.foot_jacobian_blocks
+    assert blocks.max_column == robot.model.nv - 1 == 23
+    for nv in (5, 23):
+        with pytest.raises(InputError, match=rf"column 23, beyond nv = {nv}"):
+            blocks.dense(nv)
+    narrow = {field: getattr(terms, field)[..., :23] for field in FIELDS[:4]}
+    with pytest.raises(InputError, match=r"foot_jacobian_blocks name column 23, beyond nv = 23"):
+        DynamicsTerms(
+            **narrow,
+            foot_jacobians=None,
+            foot_positions_world=terms.foot_positions_world,
+            com_world=terms.com_world,
+            foot_jacobian_blocks=blocks,
+        )
 
 
 def test_foot_jacobian_blocks_refuse_bad_column_indices(robot):

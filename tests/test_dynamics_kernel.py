@@ -12,12 +12,12 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 from hexdyn import dynamics
 from hexdyn.dynamics import LOOP_MAX_SAMPLES, compute_dynamics_terms
 from hexdyn.model import load_robot
+from references import assert_terms_equal_pinocchio
 from robot_factory import TELESCOPIC, quadruped, write
 
 ATOL = 1e-9
@@ -104,36 +104,6 @@ def random_states(robot, n: int, rng: np.random.Generator):
         quat = rng.normal(size=(n, 4))
         q[:, 3:7] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
     return q, rng.normal(size=(n, model.nv)), rng.normal(size=(n, model.nv))
-
-
-def assert_terms_equal_pinocchio(robot, terms, q, v, a) -> None:
-    """Every field of ``terms`` against Pinocchio's algorithms, state by state."""
-    model = robot.model
-    data = model.createData()
-    for k in range(len(q)):
-        rnea = pin.rnea(model, data, q[k], v[k], a[k])
-        mass_matrix = pin.crba(model, data, q[k])
-        mass_matrix = np.triu(mass_matrix) + np.triu(mass_matrix, 1).T
-        gravity = pin.computeGeneralizedGravity(model, data, q[k])
-        nle = pin.nonLinearEffects(model, data, q[k], v[k])
-        com = pin.centerOfMass(model, data, q[k], False)
-        pin.computeJointJacobians(model, data, q[k])
-        pin.updateFramePlacements(model, data)
-        for name, got, expected in (
-            ("rnea", terms.rnea[k], rnea),
-            ("inertial", terms.inertial[k], mass_matrix @ a[k]),
-            ("nonlinear_h", terms.nonlinear_h[k], nle - gravity),
-            ("gravity", terms.gravity[k], gravity),
-            ("com_world", terms.com_world[k], com),
-        ):
-            np.testing.assert_allclose(got, expected, rtol=0, atol=ATOL, err_msg=f"{name} {k}")
-        for i, leg in enumerate(robot.legs):
-            frame = leg.foot_frame_id
-            jac = pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)[:3]
-            np.testing.assert_allclose(terms.foot_jacobians[k, i], jac, rtol=0, atol=ATOL)
-            np.testing.assert_allclose(
-                terms.foot_positions_world[k, i], data.oMf[frame].translation, rtol=0, atol=ATOL
-            )
 
 
 @pytest.mark.parametrize("floating_base", [True, False])

@@ -19,12 +19,13 @@ from hexdyn.analysis import contact_groups, support_margins
 from hexdyn.contact import RANK_RTOL, contact_map, least_squares_forces
 from hexdyn.dynamics import LOOP_MAX_SAMPLES, compute_dynamics_terms
 from hexdyn.errors import InputError
-from hexdyn.model import load_robot
+from hexdyn.model import design_paths, example_robot_urdf, load_robot
 from hexdyn.stability import stability_over_time
 from hexdyn.stance import default_plan
 from hexdyn.trajectory import SwingParams, paired_poly_states, poly_states
 from hexdyn.trajectory._legs import inverse_jacobians
 from hexdyn.trajectory.swing import swing_middle_point, swing_middle_points
+from references import DYNAMICS_FIELDS, assert_terms_equal_pinocchio, random_states
 
 ATOL = 1e-8
 GAITS = ["tripod", "tetrapod", "ripple", "wave"]
@@ -40,15 +41,6 @@ ANALYSIS_FIELDS = (
     "wrench_residual",
     "base_residual",
     "stability_margin",
-)
-DYNAMICS_FIELDS = (
-    "inertial",
-    "nonlinear_h",
-    "gravity",
-    "rnea",
-    "foot_jacobians",
-    "foot_positions_world",
-    "com_world",
 )
 
 
@@ -97,15 +89,11 @@ def test_vectorised_planner_equals_the_per_phase_planner_for_other_plans(robot, 
 @pytest.mark.parametrize("name, gait", [("solo12", "trot"), ("hexapod_sagittal", "tripod")])
 def test_vectorised_planner_through_numeric_leg_kinematics(name, gait):
     """Legs without closed-form IK go through the same interface (numeric kinematics)."""
-    stance = pytest.importorskip("hexdyn.stance")
-    model = pytest.importorskip("hexdyn.model")
-    if not hasattr(stance, "default_plan") or not hasattr(model, "example_robot_urdf"):
-        pytest.skip("numeric leg kinematics are not installed")
     if name == "solo12":
-        robot = load_robot(model.example_robot_urdf(name))
+        robot = load_robot(example_robot_urdf(name))
     else:
-        robot = load_robot(model.design_paths(name)[1])
-    plan = stance.default_plan(robot)
+        robot = load_robot(design_paths(name)[1])
+    plan = default_plan(robot)
     fast = plan_motion(robot, gait, rate_hz=30.0, plan=plan)
     reference = plan_motion(robot, gait, rate_hz=30.0, plan=plan, method="reference")
     assert_motions_equal(fast, reference)
@@ -113,8 +101,7 @@ def test_vectorised_planner_through_numeric_leg_kinematics(name, gait):
 
 @pytest.fixture(scope="module")
 def solo():
-    model = pytest.importorskip("hexdyn.model")
-    return load_robot(model.example_robot_urdf("solo12"))
+    return load_robot(example_robot_urdf("solo12"))
 
 
 @pytest.mark.parametrize("cycles", [1, 2])
@@ -196,14 +183,6 @@ def test_inverse_jacobians_equal_numpy_and_reject_a_stretched_leg(kinematics, rn
 
 
 # --------------------------------------------------------------------------- dynamics
-def random_states(robot, n, rng):
-    model = robot.model
-    q = np.array(
-        [pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq)) for _ in range(n)]
-    )
-    return q, rng.normal(size=(n, model.nv)), rng.normal(size=(n, model.nv))
-
-
 @pytest.mark.parametrize("floating_base", [True, False])
 @pytest.mark.parametrize("n", [1, LOOP_MAX_SAMPLES, LOOP_MAX_SAMPLES + 1, 200])
 def test_fast_dynamics_equal_the_reference_per_sample(n, floating_base, rng):
@@ -267,7 +246,9 @@ def test_jacobian_blocks_of_shared_and_padded_chains(rng):
     np.testing.assert_array_equal(dense[:, 1, :, 7:9], 0.0)
     forces = rng.normal(size=(n, 2, 3))
     np.testing.assert_allclose(
-        blocks.transpose_times(forces, nv), np.einsum("nlkv,nlk->nv", dense, forces), atol=1e-12
+        blocks._sum_transpose_times(forces, nv),
+        np.einsum("nlkv,nlk->nv", dense, forces),
+        atol=1e-12,
     )
     with pytest.raises(InputError, match=r"FootJacobianBlocks: joints .* must agree"):
         FootJacobianBlocks(joints, np.array([[6, 7], [6, 9]]), blocks.base, blocks.base_columns)
@@ -510,36 +491,24 @@ def test_one_torque_query_checks_its_inputs(robot):
 
 
 # --------------------------------------------------------------------------- compiled RNEA
-def _rnea_robots():
-    model = pytest.importorskip("hexdyn.model")
-    robots = {"hexapod": load_robot(), "hexapod-fixed": load_robot(floating_base=False)}
-    if hasattr(model, "example_robot_urdf"):
-        robots["solo12"] = load_robot(model.example_robot_urdf("solo12"))
-    if hasattr(model, "design_paths"):
-        robots["hexapod_sagittal"] = load_robot(model.design_paths("hexapod_sagittal")[1])
-    return robots
+_RNEA_ROBOTS = {
+    "hexapod": lambda: load_robot(),
+    "hexapod-fixed": lambda: load_robot(floating_base=False),
+    "solo12": lambda: load_robot(example_robot_urdf("solo12")),
+    "hexapod_sagittal": lambda: load_robot(design_paths("hexapod_sagittal")[1]),
+}
 
 
-@pytest.mark.parametrize("name", ["hexapod", "hexapod-fixed", "solo12", "hexapod_sagittal"])
+@pytest.mark.parametrize("name", list(_RNEA_ROBOTS))
 def test_compiled_rnea_equals_pinocchio(name, rng):
     """The compiled RNEA: M qdd + H + G against pin.rnea, and each term against Pinocchio."""
     from hexdyn.dynamics import _rnea_tree
 
-    robots = _rnea_robots()
-    if name not in robots:
-        pytest.skip(f"{name} is not available")
-    robot = robots[name]
-    model, data = robot.model, robot.model.createData()
-    assert _rnea_tree(model) is not None
+    robot = _RNEA_ROBOTS[name]()
+    assert _rnea_tree(robot.model) is not None
     q, v, a = random_states(robot, 60, rng)
     terms = compute_dynamics_terms(robot, q, v, a, n_threads=None)
-    for k in range(len(q)):
-        rnea = pin.rnea(model, data, q[k], v[k], a[k])
-        nle = pin.nonLinearEffects(model, data, q[k], v[k])
-        gravity = pin.computeGeneralizedGravity(model, data, q[k])
-        np.testing.assert_allclose(terms.rnea[k], rnea, rtol=0, atol=1e-9)
-        np.testing.assert_allclose(terms.inertial[k], rnea - nle, rtol=0, atol=1e-9)
-        np.testing.assert_allclose(terms.nonlinear_h[k], nle - gravity, rtol=0, atol=1e-9)
+    assert_terms_equal_pinocchio(robot, terms, q, v, a)
     pinocchio_terms = compute_dynamics_terms(robot, q, v, a, n_threads=2)
     for field in DYNAMICS_FIELDS:
         np.testing.assert_allclose(

@@ -3,39 +3,19 @@ law for the base residual, one state against a batch, and the input checks."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from hexdyn.dynamics import compute_dynamics_terms
 from hexdyn.errors import InputError, ModelError
-from hexdyn.model import load_robot
+from hexdyn.model import example_robot_urdf, load_robot
 from hexdyn.torques import TERM_NAMES, TorqueTerms, joint_torques, torques_from_terms
+from references import random_states
 
 G_M_S2 = 9.81
 MIRROR = np.diag([1.0, -1.0, 1.0])  # y -> -y
 PSEUDO_MIRROR = -MIRROR  # how an angular velocity or a moment transforms under y -> -y
-
-
-def random_states(robot, n, rng, *, yaw_only=False):
-    model = robot.model
-    q = np.empty((n, model.nq))
-    joints = robot.idx_q_joints
-    q[:, joints] = rng.uniform(
-        model.lowerPositionLimit[joints], model.upperPositionLimit[joints], (n, joints.size)
-    )
-    q[:, :3] = rng.uniform(-0.3, 0.3, (n, 3))
-    if yaw_only:
-        yaw = rng.uniform(-np.pi, np.pi, n)
-        q[:, 3:7] = np.stack([0 * yaw, 0 * yaw, np.sin(yaw / 2), np.cos(yaw / 2)], axis=1)
-    else:
-        quat = rng.normal(size=(n, 4))
-        q[:, 3:7] = quat / np.linalg.norm(quat, axis=1, keepdims=True)
-    v = rng.normal(size=(n, model.nv))
-    a = rng.normal(size=(n, model.nv))
-    return q, v, a
 
 
 def foot_jacobians_pin(robot, data, q):
@@ -104,7 +84,7 @@ def test_standing_at_rest_balances_gravity(robot, kinematics, x_leg_m):
 def test_coxa_torque_is_zero_for_vertical_forces_and_axis(robot, method):
     """Joint 1's axis is vertical (base level, any yaw): gravity and vertical forces give 0."""
     rng = np.random.default_rng(8)
-    q, _, _ = random_states(robot, 6, rng, yaw_only=True)
+    q, _, _ = random_states(robot, 6, rng, base="yaw")
     zeros = np.zeros((6, robot.model.nv))
     forces = np.zeros((6, robot.n_legs, 3))
     forces[..., 2] = rng.uniform(0.0, 20.0, (6, robot.n_legs))
@@ -255,18 +235,10 @@ def test_torques_from_terms_equals_joint_torques(robot, batch, method):
     np.testing.assert_array_equal(terms.base_residual, terms_direct.base_residual)
 
 
-def _example_robot_data_urdf(relative):
-    share = Path(pin.__file__).resolve().parents[4] / "share" / "example-robot-data" / "robots"
-    path = share / relative
-    if not path.is_file():
-        pytest.skip(f"example-robot-data's {relative} is not installed")
-    return path
-
-
 @pytest.mark.parametrize("method", ["fast", "reference"])
 def test_joint_order_follows_robot_joint_names(method):
     """ANYmal's legs (LF, RF, LH, RH) are not in its tree order: columns follow joint_names."""
-    robot = load_robot(_example_robot_data_urdf("anymal_b_simple_description/robots/anymal.urdf"))
+    robot = load_robot(example_robot_urdf("anymal"))
     assert not np.all(np.diff(robot.idx_v_joints) > 0)  # the case this test is about
     model = robot.model
     data = model.createData()

@@ -30,7 +30,7 @@ import pytest
 
 from hexdyn.errors import InputError, ViewerError
 from hexdyn.kinematics import leg_kinematics
-from hexdyn.model import load_robot
+from hexdyn.model import example_robot_urdf, load_robot
 from hexdyn.viz import compute_frames, replay, run_replay_cli
 from hexdyn.viz.frames import convex_hull_xy
 
@@ -233,18 +233,8 @@ def test_one_sample_is_drawn_still(cycle, tmp_path):
     assert ends == {round(1 / 30, 5)}  # shown as two equal frames
 
 
-def _example_robot_data_urdf(relative):
-    import pinocchio as pin
-
-    share = Path(pin.__file__).resolve().parents[4] / "share" / "example-robot-data" / "robots"
-    path = share / relative
-    if not path.is_file():
-        pytest.skip(f"example-robot-data's {relative} is not installed")
-    return path
-
-
 def test_mesh_robot_exports_its_meshes(tmp_path):
-    robot = load_robot(_example_robot_data_urdf("solo_description/robots/solo12.urdf"))
+    robot = load_robot(example_robot_urdf("solo12"))
     n = 11
     q = np.tile(robot.neutral_configuration(), (n, 1))
     q[:, 2] = 0.3

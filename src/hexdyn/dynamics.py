@@ -40,7 +40,8 @@ from __future__ import annotations
 
 import threading
 import weakref
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, TypeVar, overload
 
@@ -120,7 +121,7 @@ class FootJacobianBlocks:
                 "FootJacobianBlocks column indices must be >= -1 (-1 pads a short chain), got "
                 f"{int(columns.min())}"
             )
-        # the largest v index named, -1 for none: transpose_times and dense need nv above it
+        # the largest v index named, -1 for none: the J^T f sum and dense need nv above it
         object.__setattr__(self, "_max_column", int(columns.max()) if columns.size else -1)
 
     @property
@@ -156,23 +157,12 @@ class FootJacobianBlocks:
             out[:, leg, :, iv] = (self.base if base else self.joints)[:, leg, :, c]
         return out
 
-    def transpose_times(self, foot_forces: np.ndarray, nv: int) -> np.ndarray:
-        """``sum over legs of J_leg^T f_leg``, (N, nv), of foot forces (N, n_legs, 3), N.
+    def _sum_transpose_times(self, forces: np.ndarray, nv: int) -> np.ndarray:
+        """``sum over legs of J_leg^T f_leg``, (N, nv), of checked foot forces (N, n_legs, 3), N.
 
         Summed sample by sample in compiled code (:mod:`hexdyn.torque_kernel`), over the real
-        columns only.
-
-        Raises:
-            InputError: ``foot_forces`` is not (N, n_legs, 3) of these blocks or not finite,
-                or a column index is not below ``nv``.
+        columns only; ``nv`` must exceed :attr:`max_column` (unchecked here).
         """
-        n, n_legs = self.joints.shape[:2]
-        forces = checked_foot_forces(foot_forces, n, n_legs)
-        self._check_nv(nv)
-        return self._sum_transpose_times(forces, nv)
-
-    def _sum_transpose_times(self, forces: np.ndarray, nv: int) -> np.ndarray:
-        """:meth:`transpose_times` of checked forces (N, n_legs, 3) and ``nv > max_column``."""
         from hexdyn.torque_kernel import add_transpose_times
 
         out = np.zeros((forces.shape[0], nv))
@@ -552,24 +542,13 @@ def _terms_loop(
     """
     model = robot.model
     data = _cached_data(model)
-    n, nv = q.shape[0], model.nv
-    rnea = np.empty((n, nv))
-    nle = np.empty((n, nv))
-    gravity = np.empty((n, nv))
-    jac = np.empty((n, robot.n_legs, 3, nv))
-    feet = np.empty((n, robot.n_legs, 3))
-    com = np.empty((n, 3))
-    frames = [leg.foot_frame_id for leg in robot.legs]
-    world = pin.LOCAL_WORLD_ALIGNED
-    for k in range(n):
+    rnea = np.empty((q.shape[0], model.nv))
+    nle = np.empty_like(rnea)
+    for k in range(q.shape[0]):
         rnea[k] = pin.rnea(model, data, q[k], v[k], a[k])
         nle[k] = pin.nonLinearEffects(model, data, q[k], v[k])
-        gravity[k] = pin.computeGeneralizedGravity(model, data, q[k])
-        pin.computeJointJacobians(model, data, q[k])
-        for leg_index, frame in enumerate(frames):
-            jac[k, leg_index] = pin.getFrameJacobian(model, data, frame, world)[:3]
-            feet[k, leg_index] = data.oMf[frame].translation
-        com[k] = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False)
+    jac, feet, com, gravity = _kinematics_loop(robot, q, gravity=True)
+    assert gravity is not None
     return rnea - nle, nle - gravity, gravity, rnea, jac, feet, com
 
 
@@ -832,7 +811,7 @@ def _kinematics_loop(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """Foot Jacobians, foot positions, centre of mass (and G), one Pinocchio pass per sample."""
     model = robot.model
-    data = model.createData()
+    data = _cached_data(model)
     n = q.shape[0]
     jac = np.empty((n, robot.n_legs, 3, model.nv))
     feet = np.empty((n, robot.n_legs, 3))
@@ -857,7 +836,7 @@ def _kinematics_loop(
 def _inverse_dynamics_reference(
     model: pin.Model, q: np.ndarray, v: np.ndarray, a: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    data = model.createData()
+    data = _cached_data(model)
     n = q.shape[0]
     inertial = np.empty((n, model.nv))
     nonlinear = np.empty((n, model.nv))
@@ -869,6 +848,62 @@ def _inverse_dynamics_reference(
         gravity[k] = pin.computeGeneralizedGravity(model, data, q[k])
         nonlinear[k] = pin.nonLinearEffects(model, data, q[k], v[k]) - gravity[k]
     return inertial, nonlinear, gravity, inertial + nonlinear + gravity
+
+
+@contextmanager
+def _pinocchio_errors(model: pin.Model, method: str) -> Iterator[None]:
+    """Pinocchio's failures (RuntimeError, ValueError, TypeError) as a :class:`ModelError`."""
+    try:
+        yield
+    except (RuntimeError, ValueError, TypeError) as exc:
+        raise ModelError(
+            f"Pinocchio failed computing the dynamics terms of {model.name!r} "
+            f"({method} method): {exc}"
+        ) from exc
+
+
+def _fast_batch(
+    robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray, n_threads: int | None
+) -> tuple[
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray,
+    np.ndarray | None,
+    FootJacobianBlocks | None,
+    np.ndarray,
+    np.ndarray,
+]:
+    """The fast method on a batch of more than :data:`LOOP_MAX_SAMPLES` checked states.
+
+    Returns:
+        inertial, nonlinear_h, gravity, rnea (N, nv); the dense foot Jacobians or None, their
+        blocks or None (one of the two); foot positions (N, n_legs, 3); centre of mass (N, 3).
+    """
+    model = robot.model
+    codes = _kinematic_tree(model)
+    if codes is not None and n_threads is None and _rnea_tree(model) is not None:
+        motion, gravity, blocks, feet, com = _compiled_terms(
+            robot, codes, q, v, a, with_motion=True
+        )
+        assert motion is not None
+        inertial, nonlinear, rnea = motion
+        return inertial, nonlinear, gravity, rnea, None, blocks, feet, com
+    jac: np.ndarray | None = None
+    blocks_or_none: FootJacobianBlocks | None = None
+    with _pinocchio_errors(model, "fast"):
+        rnea, no_acc = _inverse_dynamics_pair(
+            model, q, v, a, DEFAULT_THREADS if n_threads is None else int(n_threads)
+        )
+        if codes is None:
+            jac, feet, com, loop_gravity = _kinematics_loop(robot, q, gravity=True)
+            assert loop_gravity is not None
+            gravity = loop_gravity
+    if codes is not None:
+        _, gravity, blocks_or_none, feet, com = _compiled_terms(
+            robot, codes, q, v, a, with_motion=False
+        )
+    return rnea - no_acc, no_acc - gravity, gravity, rnea, jac, blocks_or_none, feet, com
 
 
 # --------------------------------------------------------------------------- entry point
@@ -920,43 +955,23 @@ def compute_dynamics_terms(
     ):
         raise InputError(f"n_threads must be a positive integer, got {n_threads!r}")
     q_arr, v_arr, a_arr = check_states(robot, q, v, a)
-    model = robot.model
-    n = q_arr.shape[0]
-    codes = _kinematic_tree(model) if method == "fast" and n > LOOP_MAX_SAMPLES else None
-    tree = _rnea_tree(model) if codes is not None and n_threads is None else None
-    jac: np.ndarray | None = None  # dense, or the compiled kernel's blocks
-    blocks: FootJacobianBlocks | None = None
-    try:  # the Pinocchio calls
-        if method == "reference":
+    blocks: FootJacobianBlocks | None = None  # the compiled kinematics' Jacobians
+    jac: np.ndarray | None = None  # else the dense ones
+    if method == "reference":
+        with _pinocchio_errors(robot.model, method):
             inertial, nonlinear, gravity, rnea = _inverse_dynamics_reference(
-                model, q_arr, v_arr, a_arr
+                robot.model, q_arr, v_arr, a_arr
             )
             jac, feet, com, _ = _kinematics_loop(robot, q_arr)
-        elif n <= LOOP_MAX_SAMPLES:
+    elif q_arr.shape[0] <= LOOP_MAX_SAMPLES:
+        with _pinocchio_errors(robot.model, method):
             inertial, nonlinear, gravity, rnea, jac, feet, com = _terms_loop(
                 robot, q_arr, v_arr, a_arr
             )
-        elif tree is None:
-            rnea, no_acc = _inverse_dynamics_pair(
-                model, q_arr, v_arr, a_arr, DEFAULT_THREADS if n_threads is None else int(n_threads)
-            )
-            if codes is None:
-                jac, feet, com, loop_gravity = _kinematics_loop(robot, q_arr, gravity=True)
-                gravity = np.asarray(loop_gravity)
-    except (RuntimeError, ValueError, TypeError) as exc:
-        raise ModelError(
-            f"Pinocchio failed computing the dynamics terms of {model.name!r} "
-            f"({method} method): {exc}"
-        ) from exc
-    if codes is not None:
-        motion, gravity, blocks, feet, com = _compiled_terms(
-            robot, codes, q_arr, v_arr, a_arr, with_motion=tree is not None
+    else:
+        inertial, nonlinear, gravity, rnea, jac, blocks, feet, com = _fast_batch(
+            robot, q_arr, v_arr, a_arr, n_threads
         )
-        if motion is not None:
-            inertial, nonlinear, rnea = motion
-    if method == "fast" and n > LOOP_MAX_SAMPLES and tree is None:
-        inertial = rnea - no_acc
-        nonlinear = no_acc - gravity
     return DynamicsTerms(
         inertial=inertial,
         nonlinear_h=nonlinear,
