@@ -133,11 +133,27 @@ def test_velocities_and_accelerations_are_derivatives_of_the_plan(robot, gait):
     np.testing.assert_allclose(fd_base[inner], motion.v[1:-1, 0][inner], atol=1e-6)
 
 
+def sampled_jumps(motion):
+    """The joints' largest jumps between the samples on either side of a lift-off or touchdown:
+    of q beyond the trapezoid rule's ``(v_k + v_k+1) dt / 2`` (rad), and of v (rad/s); and the
+    largest ``|a| dt`` (rad/s), the most a continuous v can change in one sample."""
+    dt = motion.t[1] - motion.t[0]
+    q, v, a = motion.q[:, 7:], motion.v[:, 6:], motion.a[:, 6:]
+    k = np.flatnonzero(np.any(motion.contact[1:] != motion.contact[:-1], axis=1))
+    assert k.size
+    q_jump = np.abs(q[k + 1] - q[k] - 0.5 * (v[k] + v[k + 1]) * dt).max()
+    return q_jump, np.abs(v[k + 1] - v[k]).max(), np.abs(a).max() * dt
+
+
 @pytest.mark.parametrize("gait", GAITS)
 def test_exact_mode_is_continuous_at_every_lift_off_and_touchdown(robot, gait):
     motion = plan_motion(robot, gait, rate_hz=20.0)
     assert motion.continuity["q_jump_rad"].max() < 1e-12
     assert motion.continuity["v_jump_rad_s"].max() < 1e-12
+    # seen in the samples across the switches, too
+    q_jump, v_jump, v_step = sampled_jumps(plan_motion(robot, gait, rate_hz=2000.0))
+    assert q_jump < 1e-8
+    assert v_jump < 1.5 * v_step
 
 
 def test_paper_mode_reports_its_jumps(robot):
@@ -145,6 +161,12 @@ def test_paper_mode_reports_its_jumps(robot):
     # the degree-6 fit's ends miss the swing's boundary conditions: measured, not hidden
     assert motion.continuity["q_jump_rad"].max() > 1e-5
     assert motion.continuity["v_jump_rad_s"].max() > 1e-3
+    # the jumps the samples show across the switches are the ones reported
+    dense = plan_motion(robot, "tripod", rate_hz=2000.0, plan=GaitPlan(support_mode="paper"))
+    q_jump, v_jump, v_step = sampled_jumps(dense)
+    assert v_jump > 10 * v_step
+    assert q_jump == pytest.approx(dense.continuity["q_jump_rad"].max(), rel=0.03)
+    assert v_jump == pytest.approx(dense.continuity["v_jump_rad_s"].max(), rel=0.03)
     assert np.all(motion.support_fit_residual_rad > 0)
     assert np.all(np.isfinite(motion.q))
 
@@ -166,6 +188,8 @@ def test_bad_input(robot):
         plan_motion(robot, "tripod", cycles=0)
     with pytest.raises(ParameterError, match=r"stroke_m must be a finite number > 0"):
         GaitPlan(stroke_m=-0.1)
+    with pytest.raises(ParameterError, match=r"cycle_time_s must be a finite number > 0"):
+        GaitPlan(cycle_time_s="six")
     with pytest.raises(UnreachableTarget, match=r"leg 1 \(front_left\).* at t = "):
         plan_motion(robot, "tripod", plan=GaitPlan(body_height_m=0.30))
     with pytest.raises(InputError, match=r"floating-base"):

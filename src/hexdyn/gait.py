@@ -320,10 +320,7 @@ class GaitPattern:
             InputError: if ``leg_index`` is not in ``[0, n_legs)``.
             ParameterError: if ``cycle_time_s`` is not finite and > 0.
         """
-        period = _check_cycle_time(cycle_time_s)
-        i = self._check_leg(leg_index)
-        start = self.phase_offsets[i] * period
-        return start, start + self.swing_fraction * period
+        return self._interval(self.phase_offsets, self.swing_fraction, leg_index, cycle_time_s)
 
     def support_interval(self, leg_index: int, cycle_time_s: float) -> tuple[float, float]:
         """Support of one leg that starts in the first cycle, s.
@@ -341,10 +338,7 @@ class GaitPattern:
             InputError: if ``leg_index`` is not in ``[0, n_legs)``.
             ParameterError: if ``cycle_time_s`` is not finite and > 0.
         """
-        period = _check_cycle_time(cycle_time_s)
-        i = self._check_leg(leg_index)
-        start = self.touchdown_phases[i] * period
-        return start, start + self.duty_factor * period
+        return self._interval(self.touchdown_phases, self.duty_factor, leg_index, cycle_time_s)
 
     def swing_intervals(self, cycle_time_s: float) -> np.ndarray:
         """``(n_legs, 2)`` ``[lift_off_s, touchdown_s]`` per leg; see :meth:`swing_interval`."""
@@ -387,6 +381,14 @@ class GaitPattern:
                 f"{self.name!r} ({self.n_legs} legs), got {leg_index!r}"
             )
         return int(leg_index)
+
+    def _interval(
+        self, start_phases: tuple[float, ...], fraction: float, leg_index: int, cycle_time_s: float
+    ) -> tuple[float, float]:
+        """``(start, start + fraction T)`` s of one leg, its start at ``start_phases[leg] T``."""
+        period = _check_cycle_time(cycle_time_s)
+        start = start_phases[self._check_leg(leg_index)] * period
+        return start, start + fraction * period
 
     @staticmethod
     def _wrap(phase: float) -> float:

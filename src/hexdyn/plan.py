@@ -4,10 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
-
-from hexdyn.errors import InputError, ParameterError
+from hexdyn.errors import InputError
 from hexdyn.trajectory import SwingParams
+from hexdyn.trajectory._checks import positive_float
 
 #: Lateral body sways of :class:`GaitPlan`.
 SWAY_MODES = ("auto", "none", "diagonal")
@@ -69,11 +68,7 @@ class GaitPlan:
         if self.sway not in SWAY_MODES:
             raise InputError(f"unknown sway {self.sway!r}; valid: {', '.join(SWAY_MODES)}")
         for name in ("cycle_time_s", "stroke_m", "body_height_m"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ParameterError(
-                    name, value, f"{name} must be a finite number > 0, got {value}"
-                )
+            positive_float(name, getattr(self, name))
 
 
 __all__ = ["SWAY_MODES", "SWING_SPACES", "GaitPlan"]

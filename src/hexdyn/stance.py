@@ -26,6 +26,7 @@ from hexdyn.errors import HexdynError, ModelError
 from hexdyn.model.robot import Robot
 from hexdyn.plan import GaitPlan
 from hexdyn.trajectory import SwingParams
+from hexdyn.trajectory._legs import leg_axes
 
 if TYPE_CHECKING:  # pragma: no cover
     from hexdyn.kinematics import LegKinematics
@@ -114,15 +115,6 @@ def _conditioning(kin: LegKinematics, targets_leg: np.ndarray) -> float:
     return float(np.min(s[..., -1] / s[..., 0]))
 
 
-def _outward_body(robot: Robot, i: int) -> np.ndarray:
-    leg = robot.legs[i]
-    if leg.side == "left":
-        return np.array([0.0, 1.0, 0.0])
-    if leg.side == "right":
-        return np.array([0.0, -1.0, 0.0])
-    return np.zeros(3)
-
-
 def plan_problems(
     robot: Robot,
     plan: GaitPlan,
@@ -157,10 +149,12 @@ def plan_problems(
     for i, kin in enumerate(kins):
         stroke = np.linspace(-0.5, 0.5, 7)[:, None] * np.array([plan.stroke_m, 0.0, 0.0])
         support = nominal[i] + stroke
+        # the swing planner's outward axis (:func:`leg_axes`), back in the body frame
+        outward = np.asarray(kin.hip_rotation_body, dtype=float) @ leg_axes(kin)[1]
         middle = (
             nominal[i]
             + np.array([0.0, 0.0, plan.swing.step_height_m])
-            + plan.swing.lateral_offset_m * _outward_body(robot, i)
+            + plan.swing.lateral_offset_m * outward
         )
         points = np.vstack([support, middle])
         labels = [f"support point x {u:+.3f} m" for u in stroke[:, 0]] + ["swing middle"]

@@ -10,30 +10,29 @@ import numpy as np
 from hexdyn.errors import InputError, ParameterError
 
 
-def finite_float(name: str, value: object, unit: str = "") -> float:
-    """``value`` as a float, or ParameterError naming ``name`` if it is not a finite number."""
-    what = f" ({unit.strip()})" if unit else ""
-    message = f"{name} must be a finite number{what}, got {value!r}"
+def _as_float(name: str, value: object, message: str, positive: bool) -> float:
+    """``value`` as a finite float (> 0 when ``positive``), or ParameterError with ``message``."""
     try:
         out = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError) as exc:
         raise ParameterError(name, value, message) from exc
-    if not math.isfinite(out):
+    if not math.isfinite(out) or (positive and out <= 0.0):
         raise ParameterError(name, value, message)
     return out
+
+
+def finite_float(name: str, value: object, unit: str = "") -> float:
+    """``value`` as a float, or ParameterError naming ``name`` if it is not a finite number."""
+    what = f" ({unit.strip()})" if unit else ""
+    message = f"{name} must be a finite number{what}, got {value!r}"
+    return _as_float(name, value, message, positive=False)
 
 
 def positive_float(name: str, value: object, unit: str = "", hint: str = "") -> float:
     """``value`` as a float, or ParameterError if it is not a finite number > 0."""
     extra = f" ({hint})" if hint else ""
     message = f"{name} must be a finite number > 0{unit}{extra}, got {value!r}"
-    try:
-        out = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as exc:
-        raise ParameterError(name, value, message) from exc
-    if not math.isfinite(out) or out <= 0.0:
-        raise ParameterError(name, value, message)
-    return out
+    return _as_float(name, value, message, positive=True)
 
 
 def as_times(t_s: float | Sequence[float] | np.ndarray, name: str = "t_s") -> np.ndarray:

@@ -478,7 +478,6 @@ class TrapezoidalProfile(_RestToRestProfile):
         TrajectoryError: if the stroke cannot be covered at that peak speed in one phase.
     """
 
-
     @property
     def ramp_acceleration_mps2(self) -> float:
         """Magnitude of the ramp acceleration, m/s^2: ``peak / t_a``."""
@@ -520,7 +519,6 @@ class SmoothProfile(_RestToRestProfile):
         ParameterError: if a value is not finite or a length/duration/speed is not > 0.
         TrajectoryError: if the stroke cannot be covered at that peak speed in one phase.
     """
-
 
     @property
     def peak_acceleration_mps2(self) -> float:

@@ -182,26 +182,14 @@ def swing_middle_point(
     """
     p0 = point3("p_lift_leg", p_lift_leg)
     p1 = point3("p_touch_leg", p_touch_leg)
-    up = point3("up_leg", up_leg)
-    up = up / np.linalg.norm(up)
-    out = point3("outward_leg", outward_leg)
-    stroke = p1 - p0
-    stroke_h = stroke - np.dot(stroke, up) * up
-    out = out - np.dot(out, up) * up
-    norm_s = np.linalg.norm(stroke_h)
-    if norm_s > 1e-12:
-        out = out - np.dot(out, stroke_h) / norm_s**2 * stroke_h
-    norm_o = np.linalg.norm(out)
-    if norm_o < 1e-9:
-        if lateral_offset_m != 0.0:
-            raise InputError(
-                "the outward direction has no horizontal component across the stroke (a leg "
-                "on the body's centre line?); set lateral_offset_m = 0, or give outward_leg"
-            )
-        out = np.zeros(3)
-    else:
-        out = out / norm_o
-    return 0.5 * (p0 + p1) + step_height_m * up + lateral_offset_m * out
+    return swing_middle_points(
+        p0[None, :],
+        p1[None, :],
+        step_height_m=step_height_m,
+        lateral_offset_m=lateral_offset_m,
+        up_leg=point3("up_leg", up_leg),
+        outward_leg=point3("outward_leg", outward_leg),
+    )[0]
 
 
 def swing_middle_points(
@@ -328,20 +316,9 @@ def swing_middle_joint_velocities(
     return np.broadcast_to(np.asarray(rule, dtype=float), shape).copy()
 
 
-def _middle_velocity(
-    kin: LegKinematics,
-    params: SwingParams,
-    q_mid: np.ndarray,
-    stroke_leg: np.ndarray,
-    duration: float,
-) -> np.ndarray:
-    rule = params.middle_velocity
-    if rule == "paper":
-        return mirror_sign(kin) * PAPER_MIDDLE_VELOCITY_RAD_S * (PAPER_SWING_TIME_S / duration)
-    if rule == "cartesian":
-        v_mid = MIN_JERK_PEAK_RATIO * stroke_leg / duration
-        return solve_jacobian(kin, q_mid[None, :], v_mid[None, :], None)[0]
-    return np.asarray(rule, dtype=float)
+def _foot_to_joint(kin: LegKinematics, q: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+    """Maps ``(n, 3)`` foot velocities at joint angles ``q`` ``(n, 3)`` to joint velocities."""
+    return lambda v_leg: solve_jacobian(kin, q, v_leg, None)
 
 
 def _joint_velocity_from_foot(
@@ -349,8 +326,7 @@ def _joint_velocity_from_foot(
 ) -> np.ndarray:
     if v_leg is None:
         return np.zeros(3)
-    v = point3(name, v_leg)
-    return solve_jacobian(kin, q[None, :], v[None, :], None)[0]
+    return _foot_to_joint(kin, q[None, :])(point3(name, v_leg)[None, :])[0]
 
 
 def _check_duration_and_times(
@@ -414,7 +390,9 @@ def plan_swing(
     q0, q_mid, q1 = kin.ik(np.stack([p0, p_mid, p1]), params.branch)
     qd0 = _joint_velocity_from_foot(kin, q0, v_lift_leg, "v_lift_leg")
     qd1 = _joint_velocity_from_foot(kin, q1, v_touch_leg, "v_touch_leg")
-    qd_mid = _middle_velocity(kin, params, q_mid, p1 - p0, duration)
+    qd_mid = middle_joint_velocities(
+        kin, params, (p1 - p0)[None, :], duration, _foot_to_joint(kin, q_mid[None, :])
+    )[0]
     t_mid = params.middle_fraction * duration
     coeffs = quintic_through(0.0, q0, qd0, t_mid, q_mid, qd_mid, duration, q1, qd1)
     states = poly_states(coeffs, tau)
@@ -517,7 +495,7 @@ def plan_swing_cartesian(
     qd = solve_jacobian(kin, q, foot.velocity, tau)
     qdd = solve_jacobian(kin, q, foot.acceleration - kin.jdot_qdot(q, qd), tau)
     q_mid = kin.ik(p_mid, params.branch)
-    qd_mid = solve_jacobian(kin, q_mid[None, :], vm[None, :], None)[0]
+    qd_mid = _foot_to_joint(kin, q_mid[None, :])(vm[None, :])[0]
     return SwingTrajectory(
         tau_s=tau,
         q=q,
