@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from hexdyn.cli import main
+from hexdyn.plan import GaitPlan
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -44,7 +45,16 @@ def test_analyze_writes_series_summary_and_figures(tmp_path, capsys):
                  "fig8_support_torques.png"):
         assert (tmp_path / name).stat().st_size > 0, name
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["n_samples"] == 300 and summary["force_model"] == "qp"
+    assert summary["n_samples"] == round(50 * GaitPlan().cycle_time_s)  # one cycle at 50 Hz
+    assert summary["force_model"] == "qp"
+    # the CSV and the NPZ hold the same torques, and each is the sum of its terms
+    arrays = np.load(tmp_path / "analysis.npz")
+    csv = np.genfromtxt(tmp_path / "timeseries.csv", delimiter=",", names=True)
+    for j, joint in enumerate(arrays["joint_names"]):
+        tau = csv[f"{joint}_tau_Nm"]
+        np.testing.assert_allclose(tau, arrays["tau"][:, j], rtol=1e-9, atol=1e-9)
+        terms = sum(csv[f"{joint}_tau_{key}_Nm"] for key in ("M", "H", "G", "F"))
+        np.testing.assert_allclose(terms, tau, rtol=1e-8, atol=1e-8)
     assert (tmp_path / "fig5_foot_forces.png").read_bytes()[:4] == b"\x89PNG"
 
 
@@ -76,7 +86,22 @@ def test_tables_writes_csv_and_markdown(tmp_path, capsys):
                           encoding=None)
     swing = table[table["table"] == "swing"]
     assert len(swing) == 18  # 3 joints x 6 coefficients
-    assert (tmp_path / "tables.md").read_text().count("|") > 50
+    # Table 3 of the paper: the swing starts at rest at the lift-off angles 110.0, -20.8 and
+    # -61.8 deg (a_0 and a_1 of each joint's quintic)
+    start = swing[swing["coefficient"] == 0]
+    np.testing.assert_allclose(start["hexdyn_deg"], [110.0, -20.8, -61.8], atol=0.1)
+    np.testing.assert_allclose(start["paper_deg"], [110.0, -20.8, -61.8])
+    assert np.all(swing[swing["coefficient"] == 1]["hexdyn_deg"] == 0.0)
+    # the Markdown table holds the CSV's numbers
+    markdown = (tmp_path / "tables.md").read_text()
+    md_rows = [
+        line.strip("|").split("|")
+        for line in markdown.splitlines()
+        if line.startswith("| swing") or line.startswith("| support")
+    ]
+    assert len(md_rows) == len(table)
+    for cells, row in zip(md_rows, table, strict=True):
+        assert float(cells[3]) == pytest.approx(row["hexdyn_deg"], abs=5e-5)
 
 
 def test_urdf_renders_a_variant(tmp_path):

@@ -162,6 +162,10 @@ def test_the_legs_of_a_map_are_found_without_it(tmp_path):
         ("[stance]\nheight = 0.2\n", r"\[stance\]: unknown key 'height'; valid keys: "
          r"body_height_m"),
         ("[stance]\nbody_height_m = -0.2\n", r"body_height_m must be a finite number > 0"),
+        ("[stance]\nstep_height_m = -0.01\n", r"step_height_m must be a finite number >= 0"),
+        # a joint angle may be negative: only "finite" is asked of it
+        ("[[legs]]\nfoot = 'FL_FOOT'\njoints_rad = [nan, 0.8, -1.6]\n",
+         r"joints_rad must be a finite number, got nan"),
         ("[[legs]]\nfoot = 'FL_FOOT'\njoints_rad = [0.1, 0.8]\n",
          r"joints_rad has 2 angles but the leg has 3 joints \(FL_HAA, FL_HFE, FL_KFE\)"),
         ("[[legs]]\nfoot = 'FL_FOOT'\njoints_rad = [0.1, 0.8, -12.0]\n",

@@ -12,7 +12,7 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -252,12 +252,13 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 def _is_the_papers(robot: Robot, plan: GaitPlan) -> bool:
     """Whether a robot and plan are the paper's hexapod and walk (its tables apply)."""
     from hexdyn.kinematics import DHLeg, leg_kinematics
+    from hexdyn.model.params import default_parameters
     from hexdyn.plan import GaitPlan
 
+    defaults = default_parameters()
+    lengths = [defaults[f"{link}_length"] for link in ("coxa", "femur", "tibia")]
     kins = leg_kinematics(robot)
-    paper_legs = all(
-        isinstance(k, DHLeg) and np.allclose(k.a_m, (0.085, 0.115, 0.100)) for k in kins
-    )
+    paper_legs = all(isinstance(k, DHLeg) and np.allclose(k.a_m, lengths) for k in kins)
     return robot.n_legs == 6 and paper_legs and plan == GaitPlan()
 
 
@@ -265,9 +266,10 @@ def _cmd_tables(args: argparse.Namespace) -> int:
     import csv
 
     from hexdyn.fileio import atomic_write
+    from hexdyn.gait import GAITS
     from hexdyn.kinematics import leg_kinematics
     from hexdyn.stance import default_plan, nominal_feet_body
-    from hexdyn.trajectory import PAPER_RAMP_FRACTION, coefficient_tables
+    from hexdyn.trajectory import TrapezoidalProfile, body_profile_for_gait, coefficient_tables
 
     out = _output_dir(args.out)
     robot = _load(args)
@@ -275,16 +277,19 @@ def _cmd_tables(args: argparse.Namespace) -> int:
     kin = leg_kinematics(robot)[robot.leg(args.leg).number - 1]
     foot_leg = kin.body_to_leg(nominal_feet_body(robot, plan)[kin.leg.number - 1])
     side = -1.0 if kin.leg.side == "right" else 1.0
-    half_cycle_s = plan.cycle_time_s / 2.0
-    peak = plan.peak_speed_mps
-    if peak is None:  # the trapezoid with the paper's ramp fraction over each half cycle
-        peak = plan.stroke_m / ((1.0 - PAPER_RAMP_FRACTION) * half_cycle_s)
+    # the tripod's trapezoid (the paper's ramp fraction where the plan gives no peak speed)
+    profile = cast(
+        TrapezoidalProfile,
+        body_profile_for_gait(
+            GAITS[6]["tripod"], plan.cycle_time_s, plan.stroke_m, peak_speed_mps=plan.peak_speed_mps
+        ),
+    )
     tables = coefficient_tables(
         robot,
         leg_number=kin.leg.number,
         cycle_time_s=plan.cycle_time_s,
         stroke_m=plan.stroke_m,
-        peak_speed_mps=peak,
+        peak_speed_mps=profile.peak_speed_mps,
         foot_y_m=side * float(foot_leg[1]),
         foot_z_m=float(foot_leg[2]),
         swing=plan.swing,

@@ -1,7 +1,8 @@
 """Where hexdyn's shipped robot descriptions are.
 
-The xacro sources and rendered URDFs live at the top of the repository (``xacro/``, ``urdf/``)
-and ship inside the package as ``hexdyn._xacro`` and ``hexdyn._urdf``.
+The xacro sources, rendered URDFs and the replay page live at the top of the repository
+(``xacro/``, ``urdf/``, ``viewer/``) and ship inside the package as ``hexdyn._xacro``,
+``hexdyn._urdf`` and ``hexdyn._viewer``.
 """
 
 from __future__ import annotations
@@ -37,6 +38,11 @@ def xacro_dir() -> Path:
 def urdf_dir() -> Path:
     """Folder of the shipped, rendered URDFs."""
     return _package_dir("hexdyn._urdf", "urdf")
+
+
+def viewer_dir() -> Path:
+    """Folder of the replay page's template and style sheet."""
+    return _package_dir("hexdyn._viewer", "viewer")
 
 
 def default_xacro_path() -> Path:

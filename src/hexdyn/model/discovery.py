@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import difflib
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
@@ -49,7 +49,6 @@ class _Chain:
     names: list[str]
     reach_m: float = 0.0
     footlike: bool = False
-    notes: list[str] = field(default_factory=list)
 
 
 def _common_prefix(names: list[str]) -> str:
@@ -105,10 +104,10 @@ def _is_prefix(short: list[int], long: list[int]) -> bool:
 class _Discovery:
     """The state of one discovery: the model at its neutral pose and the notes so far."""
 
-    def __init__(self, model: pin.Model, tree: UrdfTree, trunk: str) -> None:
+    def __init__(self, model: pin.Model, tree: UrdfTree) -> None:
         self.model = model
         self.tree = tree
-        self.trunk = trunk
+        trunk = tree.root
         self.data = model.createData()
         self.q0 = pin.neutral(model)
         pin.framesForwardKinematics(model, self.data, self.q0)
@@ -117,6 +116,10 @@ class _Discovery:
             raise ModelError(f"{tree.path.name}: the trunk link {trunk!r} is not a frame")
         self.trunk_id = trunk_id
         self.oMtrunk = self.data.oMf[trunk_id].copy()
+
+    def hip_body(self, chain: _Chain) -> pin.SE3:
+        """The placement of a chain's first joint in the trunk frame, at the neutral pose."""
+        return self.oMtrunk.actInv(self.data.oMi[chain.joints[0]])
 
     def reach(self, chain: _Chain) -> float:
         foot = self.data.oMf[chain.frame_id].translation
@@ -154,7 +157,7 @@ class _Discovery:
         nominal_foot: np.ndarray | None = None,
     ) -> Leg:
         model = self.model
-        hip = self.oMtrunk.actInv(self.data.oMi[chain.joints[0]])
+        hip = self.hip_body(chain)
         y = float(hip.translation[1])
         side = "left" if y > 1e-9 else "right" if y < -1e-9 else "center"
         return Leg(
@@ -239,12 +242,11 @@ def _auto_chains(state: _Discovery) -> tuple[list[_Chain], list[str]]:
                     f"like feet ({named}) and this leaf is not; name it in a leg map to use it"
                 )
         chosen = [c for c in chosen if c.footlike]
-    chosen.sort(
-        key=lambda c: (
-            -round(float(state.oMtrunk.actInv(state.data.oMi[c.joints[0]]).translation[0]), 6),
-            -round(float(state.oMtrunk.actInv(state.data.oMi[c.joints[0]]).translation[1]), 6),
-        )
-    )
+    def front_to_rear_left_to_right(chain: _Chain) -> tuple[float, float]:
+        hip = state.hip_body(chain).translation
+        return -round(float(hip[0]), 6), -round(float(hip[1]), 6)
+
+    chosen.sort(key=front_to_rear_left_to_right)
     return chosen, notes
 
 
@@ -259,11 +261,10 @@ def _map_chains(
     state: _Discovery, leg_map: LegMap
 ) -> list[tuple[LegSpec, _Chain]]:
     model, tree = state.model, state.tree
-    where = f"leg map {leg_map.source}" if leg_map.source is not None else "leg map"
     out = []
     owner: dict[int, str] = {}
     for number, spec in enumerate(leg_map.legs, start=1):
-        label = f"{where}: leg {number}" + (f" ({spec.name})" if spec.name else "")
+        label = f"{leg_map.label}: leg {number}" + (f" ({spec.name})" if spec.name else "")
         frame_id = _frame_id(model, spec.foot)
         if frame_id is None:
             raise ModelError(
@@ -339,15 +340,15 @@ def discover_legs(
             leg map names a frame that does not exist, a foot rigidly attached to the trunk,
             legs sharing a joint, or a nominal stance outside the joint limits.
     """
-    state = _Discovery(model, tree, tree.root)
+    state = _Discovery(model, tree)
     nominal: list[tuple[np.ndarray | None, np.ndarray | None]] = []
     names: list[str | None] = []
     if leg_map is not None and leg_map.legs:
         pairs = _map_chains(state, leg_map)
         chains = [chain for _, chain in pairs]
-        where = f"leg map {leg_map.source}" if leg_map.source is not None else "leg map"
         for number, (spec, chain) in enumerate(pairs, start=1):
-            nominal.append(_nominal_from_spec(state, spec, chain, f"{where}: leg {number}"))
+            label = f"{leg_map.label}: leg {number}"
+            nominal.append(_nominal_from_spec(state, spec, chain, label))
             names.append(spec.name)
         notes: list[str] = []
     else:

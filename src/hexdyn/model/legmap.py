@@ -91,31 +91,38 @@ class LegMap:
         feet = [leg.foot for leg in self.legs]
         for foot in feet:
             if feet.count(foot) > 1:
-                raise ModelError(f"{self._where()}: foot {foot!r} is named by more than one leg")
+                raise ModelError(f"{self.label}: foot {foot!r} is named by more than one leg")
         names = [leg.name for leg in self.legs if leg.name is not None]
         for name in names:
             if names.count(name) > 1:
-                raise ModelError(f"{self._where()}: leg name {name!r} is used twice")
+                raise ModelError(f"{self.label}: leg name {name!r} is used twice")
 
-    def _where(self) -> str:
-        return f"leg map {self.source}" if self.source is not None else "leg map"
+    @property
+    def label(self) -> str:
+        """``"leg map <file>"`` (or ``"leg map"``), the start of the messages about it."""
+        return _label(self.source)
 
 
-def _number(value: object, what: str, where: str, *, positive: bool, zero_ok: bool) -> float:
+def _label(source: Path | None) -> str:
+    return f"leg map {source}" if source is not None else "leg map"
+
+
+def _number(value: object, what: str, where: str, *, bound: str = "") -> float:
+    """A finite number; ``bound`` ``"> 0"`` or ``">= 0"`` also bounds it below."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ModelError(f"{where}: {what} must be a number, got {value!r}")
     number = float(value)
-    ok = math.isfinite(number) and (number > 0 or (zero_ok and number == 0) or not positive)
-    if not ok:
-        bound = ">= 0" if zero_ok else "> 0"
-        raise ModelError(f"{where}: {what} must be a finite number {bound}, got {value!r}")
+    in_range = {"": True, "> 0": number > 0, ">= 0": number >= 0}[bound]
+    if not (math.isfinite(number) and in_range):
+        limit = f" {bound}" if bound else ""
+        raise ModelError(f"{where}: {what} must be a finite number{limit}, got {value!r}")
     return number
 
 
 def _numbers(value: object, what: str, where: str, size: int | None) -> tuple[float, ...]:
     if not isinstance(value, Sequence) or isinstance(value, str):
         raise ModelError(f"{where}: {what} must be an array of numbers, got {value!r}")
-    out = tuple(_number(v, what, where, positive=False, zero_ok=True) for v in value)
+    out = tuple(_number(v, what, where) for v in value)
     if size is not None and len(out) != size:
         raise ModelError(f"{where}: {what} must have {size} numbers, got {len(out)}")
     if not out:
@@ -145,7 +152,7 @@ def leg_map_from_dict(data: Mapping[str, object], source: Path | None = None) ->
     Raises:
         ModelError: an unknown key, a missing ``foot``, a value of the wrong type or range.
     """
-    where = f"leg map {source}" if source is not None else "leg map"
+    where = _label(source)
     _unknown(data, _TOP_KEYS, where)
     stance_data = data.get("stance", {})
     if not isinstance(stance_data, Mapping):
@@ -157,8 +164,7 @@ def leg_map_from_dict(data: Mapping[str, object], source: Path | None = None) ->
                 stance_data[key],
                 key,
                 f"{where} [stance]",
-                positive=True,
-                zero_ok=key == "step_height_m",
+                bound=">= 0" if key == "step_height_m" else "> 0",
             )
             for key in _STANCE_KEYS
             if key in stance_data

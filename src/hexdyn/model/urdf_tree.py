@@ -18,8 +18,6 @@ import pinocchio as pin
 
 from hexdyn.errors import ModelError
 
-#: URDF joint types with one degree of freedom.
-ONE_DOF_TYPES = frozenset({"revolute", "continuous", "prismatic"})
 #: Joint types a URDF may use.
 JOINT_TYPES = frozenset({"revolute", "continuous", "prismatic", "fixed", "floating", "planar"})
 #: The limits given to a continuous joint, rad: large enough to never bind.
@@ -46,11 +44,6 @@ class UrdfJoint:
     parent: str
     child: str
 
-    @property
-    def moving(self) -> bool:
-        """Whether the joint has degrees of freedom (is not ``fixed``)."""
-        return self.type != "fixed"
-
 
 @dataclass(frozen=True)
 class UrdfTree:
@@ -72,17 +65,6 @@ class UrdfTree:
     root: str
     masses_kg: dict[str, float | None] = field(repr=False)
 
-    def parent_joint(self, link: str) -> UrdfJoint | None:
-        """The joint whose child is ``link`` (None for the root)."""
-        for joint in self.joints.values():
-            if joint.child == link:
-                return joint
-        return None
-
-    def child_joints(self, link: str) -> list[UrdfJoint]:
-        """The joints whose parent is ``link``, in file order."""
-        return [j for j in self.joints.values() if j.parent == link]
-
     @property
     def leaves(self) -> tuple[str, ...]:
         """Links that are no joint's parent, in file order."""
@@ -93,16 +75,6 @@ class UrdfTree:
     def continuous_joints(self) -> tuple[str, ...]:
         """Names of the ``continuous`` joints."""
         return tuple(j.name for j in self.joints.values() if j.type == "continuous")
-
-    def path_to_root(self, link: str) -> list[UrdfJoint]:
-        """The joints from the root down to ``link``, root first."""
-        out = []
-        current = link
-        while (joint := self.parent_joint(current)) is not None:
-            out.append(joint)
-            current = joint.parent
-        out.reverse()
-        return out
 
 
 def _parse(path: Path) -> ET.Element:
@@ -309,7 +281,6 @@ def check_inertias(model: pin.Model, tree: UrdfTree) -> None:
 
 __all__ = [
     "CONTINUOUS_LIMIT_RAD",
-    "ONE_DOF_TYPES",
     "UNBOUNDED_LIMIT",
     "UrdfJoint",
     "UrdfTree",

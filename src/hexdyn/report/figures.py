@@ -51,8 +51,8 @@ def _first_phase(analysis: GaitAnalysis, leg: int, support: bool) -> np.ndarray:
 
 
 def _leg_columns(analysis: GaitAnalysis, leg: int) -> list[int]:
-    start = sum(len(lg.joint_names) for lg in analysis.robot.legs[:leg])
-    return list(range(start, start + len(analysis.robot.legs[leg].joint_names)))
+    """The columns of ``tau`` of a leg's joints (``leg`` 0-based)."""
+    return np.flatnonzero(analysis.joint_leg_index == leg).tolist()
 
 
 def figure_foot_forces(analysis: GaitAnalysis, path: Path) -> Path:

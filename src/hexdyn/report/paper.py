@@ -41,9 +41,10 @@ def paper_analysis(robot: Robot | None = None, rate_hz: float = 100.0) -> GaitAn
 def _support_abs(analysis: GaitAnalysis, legs: tuple[int, ...], joint: int) -> np.ndarray:
     """|tau| of joint ``joint`` (0-based) of the given legs (1-based) over their supports."""
     support = analysis.joint_in_support
+    joint_leg = analysis.joint_leg_index
     values = []
     for number in legs:
-        col = 3 * (number - 1) + joint
+        col = int(np.flatnonzero(joint_leg == number - 1)[joint])
         values.append(np.abs(analysis.tau[support[:, col], col]))
     return np.concatenate(values)
 

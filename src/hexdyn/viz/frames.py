@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from hexdyn.errors import InputError, ViewerError
+from hexdyn.stability import convex_hull_2d
 
 #: Mesh file formats Meshcat's viewer can load (others are skipped with a warning).
 MESH_FORMATS = (".obj", ".dae", ".stl")
@@ -263,42 +264,19 @@ def visual_shapes(
 
 # --------------------------------------------------------------------------- support polygon
 def convex_hull_xy(points_xy: np.ndarray) -> list[int]:
-    """Indices of the convex hull's corners of 2-D points, counter-clockwise (monotone chain).
+    """Indices of the convex hull's corners of 2-D points, counter-clockwise.
 
-    Collinear points on an edge are left out; two distinct points give a two-corner "hull",
-    one point (or several coincident ones) a single corner.
+    The hull of :func:`hexdyn.stability.convex_hull_2d` (the one the stability margin is
+    measured to): collinear points on an edge are left out; two distinct points give a
+    two-corner "hull", one point (or several coincident ones) a single corner.
 
     Args:
         points_xy: (n, 2) points.
     """
     pts = np.asarray(points_xy, dtype=float)
-    order = sorted(range(len(pts)), key=lambda i: (pts[i, 0], pts[i, 1]))
-    if len(order) <= 1:
-        return order
-
-    def cross(o: int, a: int, b: int) -> float:
-        return float(
-            (pts[a, 0] - pts[o, 0]) * (pts[b, 1] - pts[o, 1])
-            - (pts[a, 1] - pts[o, 1]) * (pts[b, 0] - pts[o, 0])
-        )
-
-    eps = 1e-12
-    lower: list[int] = []
-    for i in order:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], i) <= eps:
-            lower.pop()
-        lower.append(i)
-    upper: list[int] = []
-    for i in reversed(order):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], i) <= eps:
-            upper.pop()
-        upper.append(i)
-    hull = lower[:-1] + upper[:-1]
-    if not hull:  # all points coincide
-        return [order[0]]
-    if len(hull) == 2 and np.allclose(pts[hull[0]], pts[hull[1]]):
-        return [hull[0]]
-    return hull
+    return [
+        int(np.flatnonzero((pts == corner).all(axis=1))[0]) for corner in convex_hull_2d(pts)
+    ]
 
 
 # --------------------------------------------------------------------------- main entry

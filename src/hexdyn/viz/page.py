@@ -15,15 +15,12 @@ from __future__ import annotations
 import base64
 import html
 import math
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from hexdyn.errors import ViewerError
+from hexdyn.errors import ModelError, ViewerError
 from hexdyn.viz.frames import ReplayFrames
 from hexdyn.viz.scene import COM_RGB, CONE_OPACITY, CONE_RGB, FORCE_RGB, POLYGON_RGB, ReplayStyle
-
-_REPO_VIEWER = Path(__file__).resolve().parents[3] / "viewer"
 
 _FALLBACK_TEMPLATE = """<!DOCTYPE html>
 <html lang="en">
@@ -52,16 +49,13 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 
 def viewer_asset(name: str) -> str | None:
     """The text of a file of ``viewer/`` (packaged as ``hexdyn._viewer``), or None."""
+    from hexdyn.resources import viewer_dir
+
     try:
-        packaged = resources.files("hexdyn._viewer") / name
-        if packaged.is_file():
-            return packaged.read_text(encoding="utf-8")
-    except ModuleNotFoundError:
-        pass
-    in_tree = _REPO_VIEWER / name
-    if in_tree.is_file():
-        return in_tree.read_text(encoding="utf-8")
-    return None
+        path = viewer_dir() / name
+    except ModelError:  # not installed: the built-in page is used
+        return None
+    return path.read_text(encoding="utf-8") if path.is_file() else None
 
 
 def meshcat_viewer_js() -> str:

@@ -190,11 +190,6 @@ class TrackAnimation:
             }
         )
 
-    @property
-    def n_tracks(self) -> int:
-        """Number of tracks over all clips."""
-        return sum(len(tracks) for tracks in self._clips.values())
-
     def lower(self) -> list[dict[str, Any]]:
         """The ``animations`` field of Meshcat's ``set_animation`` command."""
         return [
