@@ -99,3 +99,20 @@ def assert_terms_equal_pinocchio(robot, terms, q, v, a, atol=1e-9):
             np.testing.assert_allclose(
                 terms.foot_positions_world[k, i], data.oMf[frame].translation, rtol=0, atol=atol
             )
+
+
+def body_wrench_error(robot, result):
+    """Supplied minus required body wrench about the body centre (eq. 11), and the required.
+
+    The required wrench of a point mass at the body centre: the force ``m (a - g)``, no moment
+    about that centre. The supplied one sums the foot forces and their moments.
+
+    Returns:
+        ``(error, required)``, (N, 6) each: N then N·m.
+    """
+    body = result.q[:, :3]
+    required = np.zeros((len(body), 6))
+    required[:, :3] = robot.total_mass_kg * (result.a[:, :3] - np.asarray(robot.gravity_world))
+    forces = result.foot_forces
+    moments = np.cross(result.foot_positions - body[:, None, :], forces).sum(axis=1)
+    return np.hstack([forces.sum(axis=1), moments]) - required, required

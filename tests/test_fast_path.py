@@ -148,17 +148,40 @@ def test_paired_polynomials_equal_one_polynomial_at_a_time(rng):
             np.testing.assert_allclose(got[n], expected[0], rtol=1e-12, atol=1e-12)
 
 
-def test_middle_points_of_many_swings_equal_one_at_a_time(rng):
+def _assert_middle_points_by_definition(p0, p1, mids, up, outward, rise, offset):
+    """Each middle point: the midpoint, ``rise`` along the unit up, ``offset`` outward.
+
+    The outward shift is horizontal (normal to up), across the stroke (normal to its
+    horizontal part), of length ``offset`` and on the outward side.
+    """
+    for i in range(len(mids)):
+        u = up[i] / np.linalg.norm(up[i])
+        shift = mids[i] - 0.5 * (p0[i] + p1[i])
+        np.testing.assert_allclose(shift @ u, rise, atol=1e-12)
+        across = shift - (shift @ u) * u
+        stroke = p1[i] - p0[i]
+        stroke_h = stroke - (stroke @ u) * u
+        np.testing.assert_allclose(np.linalg.norm(across), offset, atol=1e-12)
+        np.testing.assert_allclose(across @ stroke_h, 0.0, atol=1e-12)
+        assert across @ outward[i] > 0.0
+
+
+def test_middle_points_of_many_swings_follow_their_definition(rng):
+    """One up and outward axis for every swing (one leg), and the single-swing form."""
     p0, p1 = rng.normal(size=(5, 3)), rng.normal(size=(5, 3))
     options = {"step_height_m": 0.025, "lateral_offset_m": 0.037}
     up, outward = np.array([0.0, 0.1, 1.0]), np.array([0.0, 1.0, 0.0])
     batch = swing_middle_points(p0, p1, up_leg=up, outward_leg=outward, **options)
-    for i in range(5):
-        single = swing_middle_point(p0[i], p1[i], up_leg=up, outward_leg=outward, **options)
-        np.testing.assert_allclose(batch[i], single, atol=1e-14)
+    _assert_middle_points_by_definition(
+        p0, p1, batch, np.tile(up, (5, 1)), np.tile(outward, (5, 1)), 0.025, 0.037
+    )
+    single = swing_middle_point(p0[2], p1[2], up_leg=up, outward_leg=outward, **options)
+    _assert_middle_points_by_definition(
+        p0[2:3], p1[2:3], single[None], up[None], outward[None], 0.025, 0.037
+    )
 
 
-def test_middle_points_with_an_axis_per_swing_equal_one_at_a_time(rng):
+def test_middle_points_with_an_axis_per_swing_follow_their_definition(rng):
     """Swings of several legs in one call: each row with its own leg's up and outward axes."""
     p0, p1 = rng.normal(size=(6, 3)), rng.normal(size=(6, 3))
     options = {"step_height_m": 0.025, "lateral_offset_m": 0.037}
@@ -166,9 +189,7 @@ def test_middle_points_with_an_axis_per_swing_equal_one_at_a_time(rng):
     outward = np.tile([0.0, 1.0, 0.0], (6, 1))
     outward[3:] *= -1.0
     batch = swing_middle_points(p0, p1, up_leg=up, outward_leg=outward, **options)
-    for i in range(6):
-        single = swing_middle_point(p0[i], p1[i], up_leg=up[i], outward_leg=outward[i], **options)
-        np.testing.assert_allclose(batch[i], single, rtol=0, atol=1e-14)
+    _assert_middle_points_by_definition(p0, p1, batch, up, outward, 0.025, 0.037)
 
 
 def test_inverse_jacobians_equal_numpy_and_reject_a_stretched_leg(kinematics, rng):

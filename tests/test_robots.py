@@ -12,7 +12,7 @@ import pytest
 
 import hexdyn
 from hexdyn import GaitPlan, ModelError, analyze, plan_motion
-from hexdyn.contact import contact_map, paper_body_wrench
+from hexdyn.contact import contact_map
 from hexdyn.kinematics import NumericLeg, leg_kinematics
 from hexdyn.model import (
     EXAMPLE_ROBOTS,
@@ -24,7 +24,7 @@ from hexdyn.model import (
     validate_parameters,
 )
 from hexdyn.stance import default_plan, plan_problems
-from references import pinocchio_feet
+from references import body_wrench_error, pinocchio_feet
 from robot_factory import SAGITTAL, TWO_DOF, inertial, quadruped, write
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
@@ -239,21 +239,10 @@ def test_planned_angles_put_the_feet_where_the_plan_says(robots, key, gait):
         np.testing.assert_allclose(kin.fk(kin.ik(targets)), targets, atol=1e-9)
 
 
-def wrench_error(robot, result):
-    """Supplied minus required body wrench (eq. 11, about the body centre), (N, 6)."""
-    body = result.q[:, :3]
-    required = paper_body_wrench(
-        robot.total_mass_kg, body, result.a[:, :3], body, gravity_world=robot.gravity_world
-    )
-    forces = result.foot_forces
-    moments = np.cross(result.foot_positions - body[:, None, :], forces).sum(axis=1)
-    return np.hstack([forces.sum(axis=1), moments]) - required
-
-
 @pytest.mark.parametrize(("key", "gait"), CASES)
 def test_the_forces_balance_the_wrench(robots, results, key, gait):
     robot, result = robots(key), results(key, gait)
-    error = wrench_error(robot, result)
+    error, _ = body_wrench_error(robot, result)
     np.testing.assert_allclose(np.linalg.norm(error, axis=1), result.wrench_residual, atol=1e-6)
     # a tripod or more of feet, or a trot's two feet with the body swayed onto their diagonal:
     # statically balanced throughout
@@ -271,7 +260,7 @@ def test_a_trot_without_sway_balances_all_but_the_moment_about_the_diagonal(robo
     plan = replace(default_plan(robot), sway="none")
     result = analyze(robot, "trot", force_model="qp", plan=plan)
     assert np.all(result.force_status == "unbalanced")
-    error = wrench_error(robot, result)
+    error, _ = body_wrench_error(robot, result)
     assert np.all(result.contact.sum(axis=1) == 2)
     for k in range(len(result.t)):
         legs = np.flatnonzero(result.contact[k])

@@ -9,12 +9,11 @@ import pytest
 
 import hexdyn
 from hexdyn import ForceOptions, GaitError, GaitPlan, InputError, analyze, plan_motion
-from hexdyn.contact import paper_body_wrench
 from hexdyn.model import example_robot_urdf
 from hexdyn.stance import default_plan, nominal_feet_body
 from hexdyn.trajectory import ConstantVelocityProfile
 from hexdyn.trajectory.body import BodyMotion, DiagonalSway, SupportLine
-from references import pinocchio_feet
+from references import body_wrench_error, pinocchio_feet
 
 RATE_HZ = 100.0
 
@@ -115,17 +114,6 @@ def test_the_footholds_are_those_of_the_straight_walk(motions):
 
 
 # ------------------------------------------------------------------ forces
-def wrench_error(robot, result):
-    """Supplied minus required body wrench about the body centre, (N, 6), and the required."""
-    body = result.q[:, :3]
-    required = paper_body_wrench(
-        robot.total_mass_kg, body, result.a[:, :3], body, gravity_world=robot.gravity_world
-    )
-    forces = result.foot_forces
-    moments = np.cross(result.foot_positions - body[:, None, :], forces).sum(axis=1)
-    return np.hstack([forces.sum(axis=1), moments]) - required, required
-
-
 @pytest.mark.parametrize("profile", ["trapezoidal", "constant"])
 @pytest.mark.parametrize(
     ("options", "rtol"),
@@ -142,7 +130,7 @@ def test_two_feet_balance_the_swaying_body(solo, solo_plan, profile, options, rt
     plan = replace(solo_plan, body_profile=profile)
     result = analyze(solo, "trot", rate_hz=RATE_HZ, plan=plan, forces=options)
     assert np.all(result.force_status == "optimal")
-    error, required = wrench_error(solo, result)
+    error, required = body_wrench_error(solo, result)
     scale = np.linalg.norm(required, axis=1)
     assert np.all(np.linalg.norm(error, axis=1) < rtol * scale)
     np.testing.assert_allclose(np.linalg.norm(error, axis=1), result.wrench_residual, atol=1e-9)

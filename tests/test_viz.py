@@ -71,8 +71,8 @@ def synthetic_analysis(robot, *, period_s=2.0, rate_hz=100.0, mu=0.5, force_n=13
 
 
 @pytest.fixture(scope="module")
-def hexapod():
-    return load_robot()
+def hexapod(robot):
+    return robot  # the session's default hexapod (tests/conftest.py)
 
 
 @pytest.fixture(scope="module")
