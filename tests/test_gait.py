@@ -295,7 +295,8 @@ def test_unsupported_leg_count_lists_the_supported_ones():
 
 @pytest.mark.parametrize("cycle", [0.0, -6.0, float("nan"), float("inf")])
 def test_bad_cycle_time_raises(cycle):
-    with pytest.raises(ParameterError, match="cycle time must be a finite number of seconds > 0"):
+    message = r"cycle_time_s must be a finite number > 0 s \(the gait cycle time\)"
+    with pytest.raises(ParameterError, match=message):
         gait_by_name("tripod").contact([0.0], cycle)
 
 

@@ -29,7 +29,6 @@ Example:
 from __future__ import annotations
 
 import itertools
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -37,7 +36,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hexdyn.errors import GaitError, InputError, ParameterError
+from hexdyn._checks import as_times, positive_float
+from hexdyn.errors import GaitError, InputError
 
 #: Instants closer than this (a fraction of the cycle) to a switching instant count as it.
 PHASE_TOLERANCE = 1e-9
@@ -82,37 +82,8 @@ class SupportPhase(NamedTuple):
 
 
 def _check_cycle_time(cycle_time_s: float) -> float:
-    """Return ``cycle_time_s`` as a float, or raise ParameterError if it is not finite and > 0."""
-    try:
-        value = float(cycle_time_s)
-    except (TypeError, ValueError) as exc:
-        raise ParameterError(
-            "cycle_time_s",
-            cycle_time_s,
-            f"cycle time must be a number of seconds > 0, got {cycle_time_s!r}",
-        ) from exc
-    if not math.isfinite(value) or value <= 0.0:
-        raise ParameterError(
-            "cycle_time_s",
-            cycle_time_s,
-            f"cycle time must be a finite number of seconds > 0, got {cycle_time_s!r}",
-        )
-    return value
-
-
-def _as_times(t_s: float | Sequence[float] | np.ndarray) -> np.ndarray:
-    """Return sample times as a finite 1-D float array (a scalar becomes shape (1,))."""
-    t = np.asarray(t_s, dtype=float)
-    if t.ndim == 0:
-        t = t.reshape(1)
-    if t.ndim != 1:
-        raise InputError(f"sample times must be a scalar or a 1-D array (N,), got shape {t.shape}")
-    bad = np.flatnonzero(~np.isfinite(t))
-    if bad.size:
-        raise InputError(
-            f"sample times must be finite; t_s[{bad[0]}] = {t[bad[0]]} ({bad.size} bad value(s))"
-        )
-    return t
+    """``cycle_time_s`` as a float, or ParameterError if it is not finite and > 0."""
+    return positive_float("cycle_time_s", cycle_time_s, " s", "the gait cycle time")
 
 
 def _format_interval(start: float, end: float) -> str:
@@ -283,7 +254,7 @@ class GaitPattern:
             InputError: if ``t_s`` is not 1-D or contains NaN/inf.
         """
         period = _check_cycle_time(cycle_time_s)
-        t = _as_times(t_s)
+        t = as_times(t_s)
         offsets = np.asarray(self.phase_offsets)
         swing = self.swing_fraction
         x = t[:, None] / period - offsets[None, :]  # cycles since lift-off 0

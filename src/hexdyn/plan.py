@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from hexdyn._checks import positive_float
 from hexdyn.errors import InputError
 from hexdyn.trajectory import SwingParams
-from hexdyn.trajectory._checks import positive_float
 
 #: Lateral body sways of :class:`GaitPlan`.
 SWAY_MODES = ("auto", "none", "diagonal")

@@ -14,7 +14,7 @@ and only when it is not given one.
 
 from __future__ import annotations
 
-from hexdyn.trajectory._checks import sample_times
+from hexdyn._checks import sample_times
 from hexdyn.trajectory.body import (
     PAPER_RAMP_FRACTION,
     PROFILE_KINDS,

@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from hexdyn._checks import finite_array
 from hexdyn.errors import InputError, TrajectoryError
-from hexdyn.trajectory._checks import finite_array
 
 if TYPE_CHECKING:
     from hexdyn.kinematics import LegKinematics

@@ -41,9 +41,9 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
+from hexdyn._checks import as_times, finite_float, positive_float
 from hexdyn.errors import GaitError, InputError, TrajectoryError
 from hexdyn.gait import PHASE_TOLERANCE, GaitPattern
-from hexdyn.trajectory._checks import as_times, finite_float, positive_float
 
 #: Profile kinds accepted by :func:`body_profile_for_gait`.
 PROFILE_KINDS = ("trapezoidal", "smooth", "constant")

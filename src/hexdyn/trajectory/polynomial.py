@@ -19,8 +19,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hexdyn._checks import as_times, finite_array, finite_float
 from hexdyn.errors import InputError, ParameterError, TrajectoryError
-from hexdyn.trajectory._checks import as_times, finite_array, finite_float
 
 
 class PolynomialSamples(NamedTuple):

@@ -27,8 +27,8 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from hexdyn._checks import as_times, finite_array, finite_float, positive_float
 from hexdyn.errors import InputError, ParameterError, TrajectoryError
-from hexdyn.trajectory._checks import as_times, finite_array, finite_float, positive_float
 from hexdyn.trajectory._legs import solve_jacobian
 from hexdyn.trajectory.body import BodyMotion
 from hexdyn.trajectory.polynomial import fit_polynomial, poly_states

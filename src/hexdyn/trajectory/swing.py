@@ -40,8 +40,8 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from hexdyn._checks import as_times, finite_float, positive_float
 from hexdyn.errors import InputError, ParameterError, TrajectoryError
-from hexdyn.trajectory._checks import as_times, finite_float, positive_float
 from hexdyn.trajectory._legs import leg_axes, mirror_sign, point3, solve_jacobian
 from hexdyn.trajectory.polynomial import poly_states, quintic_through
 

@@ -20,8 +20,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from hexdyn._checks import finite_float, positive_float
 from hexdyn.errors import ParameterError
-from hexdyn.trajectory._checks import finite_float, positive_float
 from hexdyn.trajectory.body import BodyMotion, TrapezoidalProfile
 from hexdyn.trajectory.support import PAPER_FIT_DEGREE, PAPER_FIT_POINTS, plan_support_paper
 from hexdyn.trajectory.swing import SwingParams, plan_swing

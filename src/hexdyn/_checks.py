@@ -1,4 +1,4 @@
-"""Input checks shared by the trajectory modules, and sample-time grids."""
+"""Input checks shared by the planning modules (gait, plan, trajectory), and sample-time grids."""
 
 from __future__ import annotations
 
