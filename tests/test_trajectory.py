@@ -18,6 +18,7 @@ from hexdyn.errors import (
 from hexdyn.gait import GAITS, GaitPattern, gait_by_name
 from hexdyn.trajectory import (
     PROFILE_KINDS,
+    SWING_SPACES,
     BodyMotion,
     ConstantVelocityProfile,
     SmoothProfile,
@@ -29,7 +30,6 @@ from hexdyn.trajectory import (
     plan_support_exact,
     plan_support_paper,
     plan_swing,
-    plan_swing_cartesian,
     poly_states,
     quintic_through,
     swing_middle_point,
@@ -534,15 +534,15 @@ def test_right_swing_is_the_negated_left_swing(kinematics, left):
     np.testing.assert_allclose(b.foot_leg, a.foot_leg * [1, -1, 1], atol=1e-12)
 
 
-@pytest.mark.parametrize("planner", [plan_swing, plan_swing_cartesian])
+@pytest.mark.parametrize("space", SWING_SPACES)
 @pytest.mark.parametrize("i", [0, 3])
-def test_swing_derivatives_are_finite_differences(kinematics, planner, i):
+def test_swing_derivatives_are_finite_differences(kinematics, space, i):
     kin = kinematics[i]
     back, front = _back_front(kin)
     tau = np.linspace(0.01, SWING_S - 0.01, 37)
 
     def at(t):
-        return planner(kin, back, front, SWING_S, t)
+        return plan_swing(kin, back, front, SWING_S, t, space=space)
 
     swing = at(tau)
     np.testing.assert_allclose(swing.qd, _central_difference(lambda t: at(t).q, tau), atol=1e-7)
@@ -554,7 +554,7 @@ def test_cartesian_swing_follows_its_foot_path(kinematics, i):
     kin = kinematics[i]
     back, front = _back_front(kin)
     tau = np.linspace(0.0, SWING_S, 61)
-    swing = plan_swing_cartesian(kin, back, front, SWING_S, tau)
+    swing = plan_swing(kin, back, front, SWING_S, tau, space="cartesian")
     assert swing.space == "cartesian"
     np.testing.assert_allclose(swing.foot_leg, polyval(swing.coeffs, tau), atol=1e-12)
     # foot velocity through the Jacobian, independent of the solve
@@ -569,7 +569,7 @@ def test_cartesian_swing_follows_its_foot_path(kinematics, i):
 def test_cartesian_swing_is_minimum_jerk_along_the_stroke(kinematics):
     kin = kinematics[0]
     tau = np.linspace(0.0, SWING_S, 31)
-    swing = plan_swing_cartesian(kin, *_back_front(kin), SWING_S, tau)
+    swing = plan_swing(kin, *_back_front(kin), SWING_S, tau, space="cartesian")
     s = tau / SWING_S
     min_jerk = -0.07 + 0.14 * (10 * s**3 - 15 * s**4 + 6 * s**5)
     np.testing.assert_allclose(swing.foot_leg[:, 0], min_jerk, atol=1e-12)
@@ -637,9 +637,14 @@ def test_swing_errors(kinematics):
     with pytest.raises(UnreachableTarget, match="beyond its reach"):
         plan_swing(kin, back, [0.0, 0.5, -0.14], SWING_S, [0.0])
     with pytest.raises(UnreachableTarget, match=r"at t = 1\.5000 s"):
-        plan_swing_cartesian(
-            kin, back, front, SWING_S, [0.0, 1.5], SwingParams(lateral_offset_m=0.2)
+        plan_swing(
+            kin, back, front, SWING_S, [0.0, 1.5], SwingParams(lateral_offset_m=0.2),
+            space="cartesian",
         )
+    with pytest.raises(InputError, match="unknown swing space 'foot'; valid: joint, cartesian"):
+        plan_swing(kin, back, front, SWING_S, [0.0], space="foot")
+    with pytest.raises(InputError, match="a joint-space swing takes it from params"):
+        plan_swing(kin, back, front, SWING_S, [0.0], v_middle_leg=[0.1, 0.0, 0.0])
 
 
 def test_singular_jacobian_is_reported(kinematics):

@@ -8,12 +8,10 @@ from functools import partial
 
 from hexdyn._checks import finite_float, positive_float
 from hexdyn.errors import InputError, ParameterError
-from hexdyn.trajectory import SwingParams
+from hexdyn.trajectory import SWING_SPACES, SwingParams
 
 #: Lateral body sways of :class:`GaitPlan`.
 SWAY_MODES = ("auto", "none", "diagonal")
-#: Where the swing's quintic is planned: the joints' angles or the foot's position.
-SWING_SPACES = ("joint", "cartesian")
 #: Turn directions of :class:`GaitPlan`, seen from above.
 TURN_DIRECTIONS = ("left", "right")
 
@@ -214,4 +212,4 @@ def check_motion_options(plan: GaitPlan) -> None:
         Payload.of_plan(plan)  # a physical inertia
 
 
-__all__ = ["SWAY_MODES", "SWING_SPACES", "TURN_DIRECTIONS", "GaitPlan", "check_motion_options"]
+__all__ = ["SWAY_MODES", "TURN_DIRECTIONS", "GaitPlan", "check_motion_options"]

@@ -38,10 +38,10 @@ from hexdyn.trajectory.support import (
 )
 from hexdyn.trajectory.swing import (
     MIDDLE_VELOCITY_RULES,
+    SWING_SPACES,
     SwingParams,
     SwingTrajectory,
     plan_swing,
-    plan_swing_cartesian,
     swing_middle_point,
 )
 from hexdyn.trajectory.tables import CoefficientTables, coefficient_tables
@@ -51,6 +51,7 @@ __all__ = [
     "PAPER_RAMP_FRACTION",
     "PROFILE_KINDS",
     "SUPPORT_MODES",
+    "SWING_SPACES",
     "BodyMotion",
     "BodyProfile",
     "BodyTrajectory",
@@ -67,7 +68,6 @@ __all__ = [
     "plan_support_exact",
     "plan_support_paper",
     "plan_swing",
-    "plan_swing_cartesian",
     "poly_states",
     "quintic_through",
     "swing_middle_point",

@@ -27,8 +27,8 @@ moving outwards. So the middle velocity is a choice (:data:`MIDDLE_VELOCITY_RULE
   velocities by the inverse Jacobian; a reasonable choice for other robots.
 * an explicit ``(3,)`` array of joint velocities, rad/s.
 
-:func:`plan_swing` is the paper's joint-space quintic; :func:`plan_swing_cartesian` instead moves
-the foot along a Cartesian quintic through the same three points (inverse kinematics at every
+:func:`plan_swing` plans the paper's joint-space quintic, or with ``space="cartesian"`` moves the
+foot along a Cartesian quintic through the same three points (inverse kinematics at every
 sample), which puts the apex exactly at the middle point.
 """
 
@@ -54,6 +54,8 @@ from hexdyn.trajectory.polynomial import poly_states, quintic_through
 if TYPE_CHECKING:
     from hexdyn.kinematics import LegKinematics
 
+#: The spaces a swing is planned in: the joints' (the paper's quintic per joint) or the foot's.
+SWING_SPACES = ("joint", "cartesian")
 #: Ways to choose the joint velocities at the middle of a swing.
 MIDDLE_VELOCITY_RULES = ("paper", "cartesian")
 
@@ -355,15 +357,25 @@ def plan_swing(
     tau_s: Sequence[float] | np.ndarray,
     params: SwingParams | None = None,
     *,
+    space: str = "joint",
     v_lift_leg: Sequence[float] | np.ndarray | None = None,
     v_touch_leg: Sequence[float] | np.ndarray | None = None,
+    v_middle_leg: Sequence[float] | np.ndarray | None = None,
 ) -> SwingTrajectory:
-    """The paper's joint-space swing: one quintic per joint (eq. 8, Table 3).
+    """One swing from lift-off to touchdown through the middle point, in joint or foot space.
 
-    Joint angles at lift-off, middle and touchdown come from inverse kinematics of the foot
-    positions; the joint velocities at lift-off and touchdown from the foot velocities there
-    (zero by default: with the paper's rest-to-rest body the support foot is at rest in the
-    leg frame at both switching instants); the middle velocity from ``params.middle_velocity``.
+    ``space="joint"``, the paper's (eq. 8, Table 3): one quintic per joint through the joint
+    angles at lift-off, middle and touchdown (inverse kinematics of the three foot positions),
+    with the joint velocities at lift-off and touchdown from the foot velocities there (zero by
+    default: with the paper's rest-to-rest body the support foot is at rest in the leg frame at
+    both switching instants) and the middle velocity from ``params.middle_velocity``.
+
+    ``space="cartesian"``: each foot coordinate is a quintic through the same three points; the
+    joints follow by inverse kinematics at every sample, ``qd = J^-1 p'`` and
+    ``qdd = J^-1 (p'' - J' qd)``. The middle velocity is ``v_middle_leg``, by default
+    horizontal along the stroke at ``1.875 * stroke / duration_s``, so each coordinate of a
+    symmetric swing is a minimum-jerk profile and the apex is exactly the middle point;
+    ``params.middle_velocity`` is not used.
 
     Args:
         kin: the leg's kinematics (a :class:`hexdyn.kinematics.DHLeg` or ``NumericLeg``).
@@ -372,55 +384,34 @@ def plan_swing(
         duration_s: swing time, s, > 0.
         tau_s: ``(N,)`` sample times since lift-off, s, in ``[0, duration_s]``.
         params: the swing's shape; :class:`SwingParams` defaults (the paper's) when None.
+        space: ``"joint"`` or ``"cartesian"`` (:data:`SWING_SPACES`).
         v_lift_leg: ``(3,)`` foot velocity at lift-off, leg frame, m/s (default zero).
         v_touch_leg: ``(3,)`` foot velocity at touchdown, leg frame, m/s (default zero).
+        v_middle_leg: ``(3,)`` foot velocity at the middle point, leg frame, m/s; Cartesian
+            swings only.
 
     Returns:
-        :class:`SwingTrajectory` with joint-angle coefficients ``(3, 6)`` in rad and powers of
-        ``tau`` (s).
+        :class:`SwingTrajectory` whose ``coeffs`` ``(3, 6)`` are in powers of ``tau`` (s): of
+        the joint angles (rad) for a joint-space swing, of the foot position (m) for a
+        Cartesian one.
 
     Raises:
-        UnreachableTarget: a boundary or middle point is out of the leg's reach.
+        UnreachableTarget: a boundary or middle point, or (Cartesian) a sample of the foot path,
+            is out of the leg's reach (the message gives its time since lift-off).
         JointLimitError: an IK solution is outside the joint limits.
         TrajectoryError: sample times outside the swing, or a singular Jacobian where a
             velocity must be mapped.
-        ParameterError, InputError: bad numbers or shapes.
+        ParameterError, InputError: bad numbers or shapes, an unknown ``space``, or
+            ``v_middle_leg`` given for a joint-space swing.
     """
+    if space not in SWING_SPACES:
+        raise InputError(f"unknown swing space {space!r}; valid: {', '.join(SWING_SPACES)}")
+    if space == "joint" and v_middle_leg is not None:
+        raise InputError(
+            "v_middle_leg sets a Cartesian swing's middle velocity; a joint-space swing takes "
+            "it from params.middle_velocity (or pass space='cartesian')"
+        )
     params = SwingParams() if params is None else params
-    duration, tau, p0, p_mid, p1, _ = _swing_points(
-        kin, p_lift_leg, p_touch_leg, duration_s, tau_s, params
-    )
-    q0, q_mid, q1 = kin.ik(np.stack([p0, p_mid, p1]), params.branch)
-    qd0 = _joint_velocity_from_foot(kin, q0, v_lift_leg, "v_lift_leg")
-    qd1 = _joint_velocity_from_foot(kin, q1, v_touch_leg, "v_touch_leg")
-    qd_mid = middle_joint_velocities(
-        kin, params, (p1 - p0)[None, :], duration, _foot_to_joint(kin, q_mid[None, :])
-    )[0]
-    t_mid = params.middle_fraction * duration
-    coeffs = quintic_through(0.0, q0, qd0, t_mid, q_mid, qd_mid, duration, q1, qd1)
-    states = poly_states(coeffs, tau)
-    return SwingTrajectory(
-        tau_s=tau,
-        q=states.position,
-        qd=states.velocity,
-        qdd=states.acceleration,
-        foot_leg=kin.fk(states.position),
-        coeffs=coeffs,
-        space="joint",
-        q_middle=q_mid,
-        qd_middle=qd_mid,
-    )
-
-
-def _swing_points(
-    kin: LegKinematics,
-    p_lift_leg: Sequence[float] | np.ndarray,
-    p_touch_leg: Sequence[float] | np.ndarray,
-    duration_s: float,
-    tau_s: Sequence[float] | np.ndarray,
-    params: SwingParams,
-) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Checked duration and times, lift-off, middle and touchdown points, the up axis."""
     duration, tau = _check_duration_and_times(duration_s, tau_s)
     p0 = point3("p_lift_leg", p_lift_leg)
     p1 = point3("p_touch_leg", p_touch_leg)
@@ -433,72 +424,32 @@ def _swing_points(
         up_leg=up,
         outward_leg=outward,
     )
-    return duration, tau, p0, p_mid, p1, up
-
-
-def plan_swing_cartesian(
-    kin: LegKinematics,
-    p_lift_leg: Sequence[float] | np.ndarray,
-    p_touch_leg: Sequence[float] | np.ndarray,
-    duration_s: float,
-    tau_s: Sequence[float] | np.ndarray,
-    params: SwingParams | None = None,
-    *,
-    v_lift_leg: Sequence[float] | np.ndarray | None = None,
-    v_touch_leg: Sequence[float] | np.ndarray | None = None,
-    v_middle_leg: Sequence[float] | np.ndarray | None = None,
-) -> SwingTrajectory:
-    """A swing whose foot follows a Cartesian quintic through the same three points.
-
-    Each foot coordinate is a quintic through lift-off, middle point and touchdown; the joints
-    follow by inverse kinematics at every sample, ``qd = J^-1 p'`` and
-    ``qdd = J^-1 (p'' - J' qd)``. The default middle velocity is horizontal, along the
-    stroke, at ``1.875 * stroke / duration_s``, so each coordinate of a symmetric swing is a
-    minimum-jerk profile and the apex is exactly the middle point.
-    ``params.middle_velocity`` is not used.
-
-    Args:
-        kin: the leg's kinematics (a :class:`hexdyn.kinematics.DHLeg` or ``NumericLeg``).
-        p_lift_leg: ``(3,)`` foot position at lift-off, leg frame, m.
-        p_touch_leg: ``(3,)`` foot position at touchdown, leg frame, m.
-        duration_s: swing time, s, > 0.
-        tau_s: ``(N,)`` sample times since lift-off, s, in ``[0, duration_s]``.
-        params: the swing's shape (step height, lateral offset, middle fraction, IK branch).
-        v_lift_leg: ``(3,)`` foot velocity at lift-off, m/s (default zero).
-        v_touch_leg: ``(3,)`` foot velocity at touchdown, m/s (default zero).
-        v_middle_leg: ``(3,)`` foot velocity at the middle point, m/s.
-
-    Returns:
-        :class:`SwingTrajectory` with foot-position coefficients ``(3, 6)`` in m and powers of
-        ``tau`` (s).
-
-    Raises:
-        UnreachableTarget: a sample of the foot path is out of reach (the message gives its
-            time since lift-off).
-        JointLimitError: an IK solution is outside the joint limits.
-        TrajectoryError: sample times outside the swing, or a singular Jacobian.
-        ParameterError, InputError: bad numbers or shapes.
-    """
-    params = SwingParams() if params is None else params
-    duration, tau, p0, p_mid, p1, up = _swing_points(
-        kin, p_lift_leg, p_touch_leg, duration_s, tau_s, params
-    )
-    v0 = np.zeros(3) if v_lift_leg is None else point3("v_lift_leg", v_lift_leg)
-    v1 = np.zeros(3) if v_touch_leg is None else point3("v_touch_leg", v_touch_leg)
-    if v_middle_leg is None:
-        stroke = p1 - p0
-        stroke_h = stroke - np.dot(stroke, up) * up
-        vm = MIN_JERK_PEAK_RATIO * stroke_h / duration
-    else:
-        vm = point3("v_middle_leg", v_middle_leg)
     t_mid = params.middle_fraction * duration
-    coeffs = quintic_through(0.0, p0, v0, t_mid, p_mid, vm, duration, p1, v1)
-    foot = poly_states(coeffs, tau)
-    q, qd, qdd = joints_following(
-        kin, foot.position, foot.velocity, foot.acceleration, tau, params.branch
-    )
-    q_mid = kin.ik(p_mid, params.branch)
-    qd_mid = _foot_to_joint(kin, q_mid[None, :])(vm[None, :])[0]
+    if space == "joint":
+        q0, q_mid, q1 = kin.ik(np.stack([p0, p_mid, p1]), params.branch)
+        qd0 = _joint_velocity_from_foot(kin, q0, v_lift_leg, "v_lift_leg")
+        qd1 = _joint_velocity_from_foot(kin, q1, v_touch_leg, "v_touch_leg")
+        qd_mid = middle_joint_velocities(
+            kin, params, (p1 - p0)[None, :], duration, _foot_to_joint(kin, q_mid[None, :])
+        )[0]
+        coeffs = quintic_through(0.0, q0, qd0, t_mid, q_mid, qd_mid, duration, q1, qd1)
+        states = poly_states(coeffs, tau)
+        q, qd, qdd = states.position, states.velocity, states.acceleration
+    else:
+        v0 = np.zeros(3) if v_lift_leg is None else point3("v_lift_leg", v_lift_leg)
+        v1 = np.zeros(3) if v_touch_leg is None else point3("v_touch_leg", v_touch_leg)
+        if v_middle_leg is None:
+            stroke = p1 - p0
+            v_mid = MIN_JERK_PEAK_RATIO * (stroke - np.dot(stroke, up) * up) / duration
+        else:
+            v_mid = point3("v_middle_leg", v_middle_leg)
+        coeffs = quintic_through(0.0, p0, v0, t_mid, p_mid, v_mid, duration, p1, v1)
+        foot = poly_states(coeffs, tau)
+        q, qd, qdd = joints_following(
+            kin, foot.position, foot.velocity, foot.acceleration, tau, params.branch
+        )
+        q_mid = kin.ik(p_mid, params.branch)
+        qd_mid = _foot_to_joint(kin, q_mid[None, :])(v_mid[None, :])[0]
     return SwingTrajectory(
         tau_s=tau,
         q=q,
@@ -506,7 +457,7 @@ def plan_swing_cartesian(
         qdd=qdd,
         foot_leg=kin.fk(q),
         coeffs=coeffs,
-        space="cartesian",
+        space=space,
         q_middle=q_mid,
         qd_middle=qd_mid,
     )
@@ -514,9 +465,9 @@ def plan_swing_cartesian(
 
 __all__ = [
     "MIDDLE_VELOCITY_RULES",
+    "SWING_SPACES",
     "SwingParams",
     "SwingTrajectory",
     "plan_swing",
-    "plan_swing_cartesian",
     "swing_middle_point",
 ]
