@@ -31,6 +31,7 @@ from hexdyn.dynamics import rnea_rows
 from hexdyn.gait import GaitPattern
 from hexdyn.kinematics import LegKinematics
 from hexdyn.model.robot import Robot
+from hexdyn.model.scratch import pinocchio_data
 from hexdyn.motion import Motion, plan_motion
 from hexdyn.plan import GaitPlan
 from hexdyn.trajectory import body_profile_for_gait
@@ -144,7 +145,7 @@ def whole_body_sway(
     base = motion.sway
     if base is None:
         return None, SwayBalance(0, (), 1.0)
-    com = pin.centerOfMass(robot.model, robot.model.createData(), motion.q[0])
+    com = pin.centerOfMass(robot.model, pinocchio_data(robot.model), motion.q[0])
     # the pendulum model's height, from the first sample; the iterations correct the rest
     com_above_base = float(com[2] - motion.q[0, 2])
     shift, tau = _needed(robot, motion, com_above_base)

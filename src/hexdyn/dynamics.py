@@ -14,7 +14,8 @@ joints] (nv,), the base velocity in the base frame (Pinocchio's free-flyer conve
 Jacobian is the linear part of the foot frame's Jacobian in ``LOCAL_WORLD_ALIGNED`` axes: the
 foot velocity, m/s, world axes, is ``J @ v``.
 
-Every term comes from Pinocchio on one ``pinocchio.Data`` per model and thread: ``rnea``
+Every term comes from Pinocchio on the model's ``pinocchio.Data`` of the calling thread
+(:mod:`hexdyn.model.scratch`): ``rnea``
 (M qdd + H + G), the nonlinear effects (H + G) and ``computeGeneralizedGravity`` (G), hence
 ``M qdd = rnea - nonLinearEffects`` and ``H = nonLinearEffects - G``, and ``centerOfMass`` on
 the joint placements the gravity pass leaves. A batch of
@@ -31,10 +32,7 @@ same loop.
 from __future__ import annotations
 
 import math
-import threading
-import weakref
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -47,6 +45,7 @@ from hexdyn.foot_kinematics import (
     foot_plan,
 )
 from hexdyn.model.robot import Robot
+from hexdyn.model.scratch import model_pool, pinocchio_data
 
 QUATERNION_NORM_TOL = 1e-6
 """Largest accepted deviation of a base quaternion's norm from 1."""
@@ -275,21 +274,6 @@ _NORM_SQUARED = ((1.0 - QUATERNION_NORM_TOL) ** 2, (1.0 + QUATERNION_NORM_TOL) *
 _NORM_SQUARED_INSIDE = (_NORM_SQUARED[0] + 1e-12, _NORM_SQUARED[1] - 1e-12)
 
 
-def _remembered(cache: dict[int, tuple[weakref.ref, Any]], model: pin.Model, make: Any) -> Any:
-    """``make()``, computed once per model and kept in ``cache`` until the model is dropped."""
-    key = id(model)
-    entry = cache.get(key)
-    if entry is not None and entry[0]() is model:
-        return entry[1]
-    value = make()
-
-    def forget(_ref: weakref.ref, key: int = key) -> None:
-        cache.pop(key, None)
-
-    cache[key] = (weakref.ref(model, forget), value)
-    return value
-
-
 @dataclass(frozen=True)
 class _StateLayout:
     """What the state checks read of a robot's model, read once per robot.
@@ -383,36 +367,12 @@ def check_states(
 
 
 # --------------------------------------------------------------------------- Pinocchio pass
-_DATA = threading.local()
-
 BATCH_MIN_SAMPLES = CLOSED_FORM_MIN_SAMPLES
 """Fewest samples whose RNEA and nonlinear effects run as one ``rneaInParallel`` call each.
 
 Smaller batches (a single state's query) call ``rnea`` and ``nonLinearEffects`` once per
 sample, which costs less than the batch call's setup.
 """
-
-
-def _cached_data(model: pin.Model) -> pin.Data:
-    """The ``pinocchio.Data`` of ``model`` every dynamics pass of the calling thread uses.
-
-    Creating one costs as much as a dozen inverse-dynamics passes of a hexapod; the entry is
-    dropped when the model is. One per thread: a ``Data`` is Pinocchio's scratch space.
-    """
-    cache = getattr(_DATA, "by_model", None)
-    if cache is None:
-        cache = _DATA.by_model = {}
-    data: pin.Data = _remembered(cache, model, model.createData)
-    return data
-
-
-def _cached_pool(model: pin.Model) -> pin.ModelPool:
-    """The one-thread ``pinocchio.ModelPool`` of ``model`` the batch passes of this thread use."""
-    cache = getattr(_DATA, "pools", None)
-    if cache is None:
-        cache = _DATA.pools = {}
-    pool: pin.ModelPool = _remembered(cache, model, lambda: pin.ModelPool(model, 1))
-    return pool
 
 
 def rnea_rows(model: pin.Model, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
@@ -430,9 +390,9 @@ def rnea_rows(model: pin.Model, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> 
     q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (q, v, a))
     out = np.empty((len(q), model.nv))
     if len(q) >= BATCH_MIN_SAMPLES:
-        pin.rneaInParallel(1, _cached_pool(model), q.T, v.T, a.T, out.T)
+        pin.rneaInParallel(1, model_pool(model), q.T, v.T, a.T, out.T)
     else:
-        data = _cached_data(model)
+        data = pinocchio_data(model)
         for k in range(len(q)):
             out[k] = pin.rnea(model, data, q[k], v[k], a[k])
     return out
@@ -489,7 +449,7 @@ def dynamics_pass(
         ModelError: Pinocchio fails on the robot's model.
     """
     model = robot.model
-    data = _cached_data(model)
+    data = pinocchio_data(model)
     n, nv = v.shape
     plan = foot_plan(robot)
     numeric = feet_from_pinocchio(plan, n)  # (leg index, frame) of the feet Pinocchio places
@@ -499,7 +459,7 @@ def dynamics_pass(
     batch = n >= BATCH_MIN_SAMPLES
     try:
         if batch:
-            pool = _cached_pool(model)
+            pool = model_pool(model)
             pin.rneaInParallel(1, pool, q.T, v.T, a.T, rnea.T)
             pin.rneaInParallel(1, pool, q.T, v.T, np.zeros(v.shape).T, nle.T)
         for k in range(n):

@@ -52,6 +52,7 @@ from hexdyn.model.foot_inference import add_foot_frame, foot_frame_name, infer_f
 from hexdyn.model.inertias import body_links
 from hexdyn.model.legmap import LegMap, LegSpec
 from hexdyn.model.robot import Leg
+from hexdyn.model.scratch import pinocchio_data
 from hexdyn.model.urdf_tree import UrdfTree
 
 #: Link names that look like feet.
@@ -171,31 +172,36 @@ class _Discovery:
         self.model = model
         self.tree = tree
         trunk = tree.root
-        self.data = model.createData()
         self.q0 = pin.neutral(model)
-        pin.framesForwardKinematics(model, self.data, self.q0)
+        self._place_neutral()
         self.frame_ids = _frame_ids(model)
         self.facts = _JointFacts(model)
         trunk_id = self.frame_ids.get(trunk)
         if trunk_id is None:  # pragma: no cover - the root link is always a frame
             raise ModelError(f"{tree.path.name}: the trunk link {trunk!r} is not a frame")
         self.trunk_id = trunk_id
-        self.oMtrunk = self.data.oMf[trunk_id].copy()
+        self.oMtrunk = self.oMf[trunk_id]
         self.bodies = body_links(model)
+
+    def _place_neutral(self) -> None:
+        """The joints' and frames' world placements at the neutral pose (copies), oMi and oMf."""
+        data = pinocchio_data(self.model)
+        pin.framesForwardKinematics(self.model, data, self.q0)
+        self.oMi = [placement.copy() for placement in data.oMi]
+        self.oMf = [placement.copy() for placement in data.oMf]
 
     def refresh(self) -> None:
         """Recompute the neutral pose's placements after frames were added."""
-        self.data = self.model.createData()
-        pin.framesForwardKinematics(self.model, self.data, self.q0)
+        self._place_neutral()
         self.frame_ids = _frame_ids(self.model)
 
     def hip_body(self, chain: _Chain) -> pin.SE3:
         """The placement of a chain's first joint in the trunk frame, at the neutral pose."""
-        return self.oMtrunk.actInv(self.data.oMi[chain.first])
+        return self.oMtrunk.actInv(self.oMi[chain.first])
 
     def reach(self, chain: _Chain) -> float:
-        foot = self.data.oMf[chain.frame_id].translation
-        hip = self.data.oMi[chain.first].translation
+        foot = self.oMf[chain.frame_id].translation
+        hip = self.oMi[chain.first].translation
         return float(np.linalg.norm(foot - hip))
 
     def chain_to(self, foot: str, frame_id: int) -> tuple[_Chain | None, str | None]:
@@ -229,10 +235,10 @@ class _Discovery:
 
     def foot_body(self, frame_id: int, q: np.ndarray | None = None) -> np.ndarray:
         if q is None:
-            placement = self.data.oMf[frame_id]
+            placement = self.oMf[frame_id]
             trunk = self.oMtrunk
         else:
-            data = self.model.createData()
+            data = pinocchio_data(self.model)
             pin.framesForwardKinematics(self.model, data, q)
             placement = data.oMf[frame_id]
             trunk = data.oMf[self.trunk_id]
@@ -299,7 +305,7 @@ def _locate_foot(
         chain.source = f"the leg map's foot_offset ({shown}) m in frame {frame.name!r}"
         return
     links = state.bodies.get(chain.last, [])
-    hip = state.data.oMi[chain.last].actInv(state.data.oMi[chain.first]).translation
+    hip = state.oMi[chain.last].actInv(state.oMi[chain.first]).translation
     if not _is_joint_axis(model, chain.frame_id):
         origin = float(np.linalg.norm(frame.placement.translation))
         if not named and not chain.footlike:
@@ -395,7 +401,7 @@ def _lowest_z(state: _Discovery, chain: _Chain) -> float:
     model = state.model
     idx = [int(model.idx_qs[j]) for j in state.facts.joints_to(chain.last)]
     point = _foot_point_joint(state, chain)
-    data = model.createData()
+    data = pinocchio_data(model)
     q = state.q0.copy()
     lowest = np.inf
     for values in _workspace_samples(state, chain):

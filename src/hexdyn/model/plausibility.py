@@ -31,6 +31,7 @@ import numpy as np
 import pinocchio as pin
 
 from hexdyn.model.inertias import body_links
+from hexdyn.model.scratch import pinocchio_data
 from hexdyn.model.urdf_tree import UrdfTree
 
 #: The smallest total mass of a robot, kg.
@@ -46,7 +47,7 @@ _REL_TOL = 1e-6
 
 def robot_size_m(model: pin.Model) -> float:
     """The diagonal of the axis-aligned box around every frame at the neutral pose, m."""
-    data = model.createData()
+    data = pinocchio_data(model)
     pin.framesForwardKinematics(model, data, pin.neutral(model))
     points = np.array([placement.translation for placement in data.oMf], dtype=float)
     return float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))

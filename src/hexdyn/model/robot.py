@@ -13,6 +13,7 @@ import pinocchio as pin
 
 from hexdyn.errors import ModelError
 from hexdyn.model.legmap import LegMap, StanceSpec
+from hexdyn.model.scratch import pinocchio_data
 from hexdyn.resources import default_urdf_path
 
 _T = TypeVar("_T")
@@ -176,7 +177,7 @@ class Robot:
     @cached_property
     def neutral_feet_body_m(self) -> np.ndarray:
         """The feet at the neutral configuration, body frame, m, (n_legs, 3)."""
-        data = self.model.createData()
+        data = pinocchio_data(self.model)
         pin.framesForwardKinematics(self.model, data, pin.neutral(self.model))
         trunk = data.oMf[self.model.getFrameId(self.trunk_frame)]
         return np.array(
@@ -187,7 +188,7 @@ class Robot:
     @cached_property
     def com_neutral_body_m(self) -> np.ndarray:
         """The whole robot's centre of mass at the neutral configuration, body frame, m, (3,)."""
-        data = self.model.createData()
+        data = pinocchio_data(self.model)
         q = pin.neutral(self.model)
         pin.framesForwardKinematics(self.model, data, q)
         com = pin.centerOfMass(self.model, data, q)

@@ -15,6 +15,7 @@ import pinocchio as pin
 
 from hexdyn.errors import InputError
 from hexdyn.model.robot import Robot
+from hexdyn.model.scratch import pinocchio_data
 from hexdyn.result import GaitAnalysis
 
 
@@ -57,7 +58,7 @@ def armature_torques(result: GaitAnalysis, armature_kgm2: Mapping[str, float]) -
         return extra
     plain = robot.model
     loaded = robot_with_armature(robot, armature_kgm2).model
-    data_plain, data_loaded = plain.createData(), loaded.createData()
+    data_plain, data_loaded = pinocchio_data(plain), pinocchio_data(loaded)
     idx = robot.idx_v_joints
     for k in range(result.n_samples):
         q, v, a = result.q[k], result.v[k], result.a[k]

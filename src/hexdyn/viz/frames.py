@@ -20,6 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from hexdyn.errors import InputError, ViewerError
+from hexdyn.model.scratch import pinocchio_data
 from hexdyn.stability import convex_hull_2d
 from hexdyn.viz.meshes import EmbeddedMesh, MeshPath, checked_mesh_dirs, vet_visual_meshes
 from hexdyn.viz.skeleton import SkeletonPiece, build_skeleton
@@ -377,7 +378,7 @@ def compute_frames(
     geom_model, shapes, skipped, meshes, missing = visual_shapes(robot, mesh_dirs)
     geom_ids = [geom_model.getGeometryId(s.name) for s in shapes]
 
-    data = model.createData()
+    data = pinocchio_data(model)
     geom_data = pin.GeometryData(geom_model)
     q_all = data_in["q"]
     foot_ids = [leg.foot_frame_id for leg in robot.legs]
@@ -491,7 +492,7 @@ def _place_skeleton(
     out = np.empty((len(q_frames), len(skeleton), 4, 4))
     if not skeleton:
         return out
-    data = model.createData()
+    data = pinocchio_data(model)
     for f, q in enumerate(q_frames):
         pin.forwardKinematics(model, data, q)
         for s, piece in enumerate(skeleton):

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from hexdyn.model.scratch import pinocchio_data
 from hexdyn.stability import convex_hull_2d
 
 #: Colour of the skeleton's links and trunk (grey-blue) and its feet (dark), RGBA in [0, 1].
@@ -124,7 +125,7 @@ def build_skeleton(
     Returns:
         The pieces: each leg's links and foot, then the trunk.
     """
-    data = model.createData()
+    data = pinocchio_data(model)
     pin.framesForwardKinematics(model, data, pin.neutral(model))
     unit = float(footprint_m) if footprint_m > 0 else 0.5
     link_r = LINK_RADIUS * unit
