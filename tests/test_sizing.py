@@ -435,6 +435,11 @@ def test_suggest_says_where_the_thermal_check_was_not_made():
     assert all(not row.thermal_checked and row.thermal_note == said for row in plain.joints)
     assert [n for n in plain.notes
             if "joint 1 joints: light passes" in n and "is rated (200 g)" in n]
+    # without the search for a rated alternative: the same choice, the note without the name
+    quick = suggest(fake, catalog={"light": light, "rated": rated}, rated_alternatives=False)
+    assert quick.actuators == plain.actuators
+    assert [n for n in quick.notes if "joint 1 joints: light passes" in n]
+    assert not [n for n in quick.notes if "rated (200 g)" in n]
     # require_rated: the rated one where it passes
     both = suggest(fake, catalog={"light": light, "rated": rated}, require_rated=True)
     assert {a.name for a in both.actuators.values()} == {"rated"}

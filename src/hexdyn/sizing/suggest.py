@@ -64,6 +64,7 @@ def suggest(
     catalog: Mapping[str, Actuator] | str | Path | None = None,
     regenerate: bool = False,
     require_rated: bool = False,
+    rated_alternatives: bool = True,
 ) -> SizingReport:
     """The lightest catalog actuator that passes, for each joint group.
 
@@ -77,6 +78,9 @@ def suggest(
         regenerate: as in :func:`~hexdyn.sizing.size`.
         require_rated: choose among actuators with a rated torque (the thermal check made)
             first; an unrated one only where no rated one passes the group, said in a note.
+        rated_alternatives: where the choice has no rated torque, name in a note the lightest
+            rated actuator that passes the group (more sizings); False leaves the note out
+            (a sweep's rows, which keep the choice only).
 
     Returns:
         The :class:`SizingReport` of the chosen actuators (it passes its own checks).
@@ -91,8 +95,17 @@ def suggest(
     chosen: dict[str, Actuator] = {}
     fallbacks: list[str] = []
     passes: dict[str, set[str]] = {}  # actuator name -> the joints it passes
+    peak = np.max(np.abs(result.tau), axis=0, initial=0.0)  # (n_joints,) N·m
+    names = list(result.joint_names)
 
     def passes_group(candidate: Actuator, joints: list[str]) -> bool:
+        # one sizing of a candidate on every joint says which groups it passes (a joint's
+        # checks depend on its own actuator only); an actuator without reflected inertia, whose
+        # torques are the analysis's, stalling below safety x peak |tau| fails unsized
+        plain = candidate.rotor_inertia_kgm2 is None or candidate.gear_ratio is None
+        need = safety_factor * max(float(peak[names.index(j)]) for j in joints)
+        if plain and candidate.stall_torque_Nm < need:
+            return False
         if candidate.name not in passes:
             trial = size(result, candidate, safety_factor=safety_factor)
             passes[candidate.name] = {row.joint for row in trial.joints if row.ok}
@@ -106,8 +119,14 @@ def suggest(
                 f"{pick.name} passes the torque-speed line but its record gives no rated "
                 "torque, so the thermal check was not made"
             )
-            rated_pick = next((a for a in rated if passes_group(a, joints)), None)
-            if rated_pick is None:
+            rated_pick = (
+                next((a for a in rated if passes_group(a, joints)), None)
+                if rated_alternatives
+                else None
+            )
+            if not rated_alternatives:
+                fallbacks.append(f"{group} joints: {unchecked}")
+            elif rated_pick is None:
                 fallbacks.append(
                     f"{group} joints: no catalog actuator with a rated torque passes; {unchecked}"
                 )

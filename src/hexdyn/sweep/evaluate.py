@@ -9,7 +9,6 @@ wrong with the design (an unreachable foot, a parameter out of range) becomes th
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -214,9 +213,7 @@ def _sizing(result: Any, by_group: Mapping[str, list[str]], settings: Settings) 
     if not settings.sizing:
         return {**empty, "sizing_status": "not asked"}
     try:
-        report = lightest_passing(result, by_group, settings.safety_factor)
-        if report is None:  # a group no actuator passes: suggest names it and why
-            report = suggest(result, safety_factor=settings.safety_factor)
+        report = suggest(result, safety_factor=settings.safety_factor, rated_alternatives=False)
     except Exception as exc:  # no actuator passes: the design's row says so
         return {**empty, "sizing_status": error_status(exc)}
     out: dict[str, Any] = {
@@ -236,52 +233,3 @@ def run_design(payload: tuple[Mapping[str, Any], Settings]) -> dict[str, Any]:
     """:func:`evaluate` of ``(design, settings)``: the task a sweep's workers run."""
     design, settings = payload
     return evaluate(design, settings)
-
-
-@functools.lru_cache(maxsize=1)
-def _candidates() -> tuple[Any, ...]:
-    """The shipped catalog's actuators, lightest first (as :func:`hexdyn.sizing.suggest`)."""
-    from hexdyn.sizing import catalog
-
-    return tuple(sorted(catalog().values(), key=lambda a: (a.mass_kg, a.name)))
-
-
-def lightest_passing(
-    result: Any, by_group: Mapping[str, list[str]], safety_factor: float
-) -> Any | None:
-    """:func:`hexdyn.sizing.suggest`'s choice, with one sizing per candidate, not per group.
-
-    A joint's checks depend only on its own actuator (its armature enters its own torque), so
-    one :func:`~hexdyn.sizing.size` of a candidate on every joint says which groups it passes;
-    candidates are tried lightest first until every group has one.
-
-    Returns:
-        The :class:`~hexdyn.sizing.SizingReport` of the chosen actuators, or None when a group
-        has none (then :func:`~hexdyn.sizing.suggest` gives the error that names it).
-    """
-    from hexdyn.sizing import size
-
-    chosen: dict[str, Any] = {}
-    tau = np.abs(np.asarray(result.tau))
-    names = list(result.joint_names)
-    # the torque-speed line is at most the stall torque: an actuator without armature (its
-    # torques are the analysis's) below safety x peak |tau| fails that group unsized
-    need = {g: safety_factor * float(tau[:, [names.index(j) for j in joints]].max(initial=0.0))
-            for g, joints in by_group.items()}
-    for candidate in _candidates():
-        if len(chosen) == len(by_group):
-            break
-        plain = candidate.rotor_inertia_kgm2 is None or candidate.gear_ratio is None
-        if plain and all(
-            candidate.stall_torque_Nm < need[g] for g in by_group if g not in chosen
-        ):
-            continue
-        ok = {row.joint for row in size(result, candidate, safety_factor=safety_factor).joints
-              if row.ok}
-        for group, joints in by_group.items():
-            if group not in chosen and all(j in ok for j in joints):
-                chosen[group] = candidate
-    if len(chosen) != len(by_group):
-        return None
-    actuators = {j: chosen[g] for g, joints in by_group.items() for j in joints}
-    return size(result, actuators, safety_factor=safety_factor)
