@@ -76,42 +76,43 @@ class LinkInertial:
         return 0.5 * (rotated + rotated.T)
 
 
-def _where(path: Path, owner: str, element: str, key: str, text: str) -> str:
-    return f"{path.name}: {owner} <{element} {key}={text!r}>"
+@dataclass(frozen=True)
+class Place:
+    """Where an attribute's element is, for the messages: the file, its owner, the element.
+
+    Attributes:
+        path: the file.
+        owner: the link or joint (``"link 'thigh'"``).
+        element: the element's path in its owner (``"inertial/mass"``).
+    """
+
+    path: Path
+    owner: str
+    element: str
+
+    def of(self, key: str, text: str) -> str:
+        """``"file: owner <element key='text'>"``, the start of a message about an attribute."""
+        return f"{self.path.name}: {self.owner} <{self.element} {key}={text!r}>"
 
 
-def _number(
-    part: str, text: str, path: Path, owner: str, element: str, key: str, bound: float | None
-) -> float:
-    """``part`` (of the attribute's ``text``) as a checked float."""
+def _number(part: str, text: str, place: Place, key: str, bound: float | None) -> float:
+    """``part`` (of the attribute ``key``'s ``text``) as a checked float."""
     value = float(part) if _NUMBER.fullmatch(part) else math.nan
     if math.isnan(value):
         raise ModelError(
-            f"{_where(path, owner, element, key, text)} is not a number; URDF numbers are "
-            f"written as {_FORM}"
+            f"{place.of(key, text)} is not a number; URDF numbers are written as {_FORM}"
         )
     if not math.isfinite(value):
-        raise ModelError(
-            f"{_where(path, owner, element, key, text)} overflows to infinity; give a finite "
-            "number"
-        )
+        raise ModelError(f"{place.of(key, text)} overflows to infinity; give a finite number")
     if bound is not None and abs(value) > bound:
         raise ModelError(
-            f"{_where(path, owner, element, key, text)} is beyond {bound:g}, the largest "
-            "magnitude hexdyn accepts there (its products would overflow the dynamics); check "
-            "the units"
+            f"{place.of(key, text)} is beyond {bound:g}, the largest magnitude hexdyn accepts "
+            "there (its products would overflow the dynamics); check the units"
         )
     return value
 
 
-def read_number(
-    element: ET.Element,
-    key: str,
-    path: Path,
-    owner: str,
-    where: str,
-    bound: float | None = None,
-) -> float:
+def read_number(element: ET.Element, key: str, place: Place, bound: float | None = None) -> float:
     """One number attribute of an element, finite and of magnitude at most ``bound``.
 
     The attribute is rewritten without surrounding whitespace, so that the text Pinocchio
@@ -120,9 +121,7 @@ def read_number(
     Args:
         element: the element, e.g. a ``<mass>``.
         key: the attribute, e.g. ``"value"``.
-        path: the file, for the message.
-        owner: the link or joint, for the message (``"link 'thigh'"``).
-        where: the element's path in its owner, for the message (``"inertial/mass"``).
+        place: where the element is, for the messages.
         bound: the largest magnitude allowed; None for any finite number.
 
     Returns:
@@ -132,28 +131,23 @@ def read_number(
         ModelError: naming the owner, element, attribute and text, and the valid form.
     """
     text = element.attrib[key]
-    value = _number(text.strip(), text, path, owner, where, key, bound)
+    value = _number(text.strip(), text, place, key, bound)
     element.set(key, text.strip())
     return value
 
 
 def read_vector(
-    element: ET.Element,
-    key: str,
-    path: Path,
-    owner: str,
-    where: str,
-    bound: float | None = None,
+    element: ET.Element, key: str, place: Place, bound: float | None = None
 ) -> np.ndarray:
     """Three numbers separated by whitespace, (3,) (see :func:`read_number`)."""
     text = element.attrib[key]
     parts = text.split()
     if len(parts) != 3:
         raise ModelError(
-            f"{_where(path, owner, where, key, text)} must be three numbers separated by "
-            f"spaces (x y z), got {len(parts)}"
+            f"{place.of(key, text)} must be three numbers separated by spaces (x y z), got "
+            f"{len(parts)}"
         )
-    values = np.array([_number(part, text, path, owner, where, key, bound) for part in parts])
+    values = np.array([_number(part, text, place, key, bound) for part in parts])
     element.set(key, " ".join(parts))
     return values
 
@@ -166,9 +160,9 @@ def _origin(
     xyz, rpy = np.zeros(3), np.zeros(3)
     if origin is not None:
         if "xyz" in origin.attrib:
-            xyz = read_vector(origin, "xyz", path, owner, where, MAX_LENGTH_M)
+            xyz = read_vector(origin, "xyz", Place(path, owner, where), MAX_LENGTH_M)
         if "rpy" in origin.attrib:
-            rpy = read_vector(origin, "rpy", path, owner, where)
+            rpy = read_vector(origin, "rpy", Place(path, owner, where))
     return xyz, rpy
 
 
@@ -188,10 +182,9 @@ def read_inertial(link: ET.Element, name: str, path: Path) -> LinkInertial | Non
     mass_el = inertial.find("mass")
     if mass_el is None or "value" not in mass_el.attrib:
         raise ModelError(
-            f"{path.name}: {owner} has an <inertial> without <mass value=...>; give its mass "
-            "in kg"
+            f"{path.name}: {owner} has an <inertial> without <mass value=...>; give its mass in kg"
         )
-    mass = read_number(mass_el, "value", path, owner, "inertial/mass", MAX_MASS_KG)
+    mass = read_number(mass_el, "value", Place(path, owner, "inertial/mass"), MAX_MASS_KG)
     inertia_el = inertial.find("inertia")
     missing = [k for k in INERTIA_KEYS if inertia_el is None or k not in inertia_el.attrib]
     if inertia_el is None or missing:
@@ -199,10 +192,8 @@ def read_inertial(link: ET.Element, name: str, path: Path) -> LinkInertial | Non
             f"{path.name}: {owner} has an <inertial> whose <inertia> lacks "
             f"{', '.join(missing)}; give all six components ({', '.join(INERTIA_KEYS)}), kg m^2"
         )
-    c = {
-        key: read_number(inertia_el, key, path, owner, "inertial/inertia", MAX_INERTIA_KG_M2)
-        for key in INERTIA_KEYS
-    }
+    place = Place(path, owner, "inertial/inertia")
+    c = {key: read_number(inertia_el, key, place, MAX_INERTIA_KG_M2) for key in INERTIA_KEYS}
     tensor = np.array(
         [
             [c["ixx"], c["ixy"], c["ixz"]],
@@ -239,11 +230,11 @@ def check_joint_numbers(joint: ET.Element, name: str, kind: str, path: Path) -> 
     _origin(joint, path, owner, "origin")
     axis = joint.find("axis")
     if axis is not None and "xyz" in axis.attrib:
-        norm = math.hypot(*read_vector(axis, "xyz", path, owner, "axis"))
+        norm = math.hypot(*read_vector(axis, "xyz", Place(path, owner, "axis")))
         if kind in AXIS_JOINT_TYPES and not MIN_AXIS_NORM <= norm <= MAX_AXIS_NORM:
             text = axis.attrib["xyz"]
             raise ModelError(
-                f"{_where(path, owner, 'axis', 'xyz', text)} has length {norm:g}; a joint axis "
+                f"{Place(path, owner, 'axis').of('xyz', text)} has length {norm:g}; a joint axis "
                 f"needs a direction: length in [{MIN_AXIS_NORM:g}, {MAX_AXIS_NORM:g}], e.g. "
                 "'0 0 1'"
             )
@@ -252,7 +243,7 @@ def check_joint_numbers(joint: ET.Element, name: str, kind: str, path: Path) -> 
         if found is None:
             continue
         values = {
-            key: read_number(found, key, path, owner, element)
+            key: read_number(found, key, Place(path, owner, element))
             for key in keys
             if key in found.attrib
         }
@@ -274,6 +265,7 @@ __all__ = [
     "MAX_MASS_KG",
     "MIN_AXIS_NORM",
     "LinkInertial",
+    "Place",
     "check_joint_numbers",
     "read_inertial",
     "read_number",
