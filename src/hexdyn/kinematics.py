@@ -140,11 +140,11 @@ class DHLeg(LegFrameMixin):
     # ----------------------------------------------------------------- forward
     def fk(self, q: np.ndarray) -> np.ndarray:
         """Foot position in the leg frame, m, (..., 3), from joint angles q (..., 3) rad."""
-        return _closed_fk(self._params, _as_points(q, "q"))
+        return _closed_fk(self._params, _closed_trig(_as_points(q, "q")))
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """Foot Jacobian dp/dq in the leg frame, m/rad, (..., 3, 3) (column j = joint j)."""
-        return _closed_jacobian(self._params, _as_points(q, "q"))
+        return _closed_jacobian(self._params, _closed_trig(_as_points(q, "q")))
 
     def jacobian_body(self, q: np.ndarray) -> np.ndarray:
         """Foot Jacobian in the body frame, (..., 3, 3)."""
@@ -155,7 +155,9 @@ class DHLeg(LegFrameMixin):
 
         Leg frame. Used for ``qdd = J^-1 (p'' - J' qd)``.
         """
-        return _closed_jdot_qdot(self._params, _as_points(q, "q"), _as_points(qd, "qd"))
+        return _closed_jdot_qdot(
+            self._params, _closed_trig(_as_points(q, "q")), _as_points(qd, "qd")
+        )
 
     # ----------------------------------------------------------------- inverse
     def ik(
@@ -249,36 +251,41 @@ class DHLeg(LegFrameMixin):
 # The paper's leg (d = 0, alpha_2 = alpha_3 = 0): with x = a2 c2 + a3 c23, y = a2 s2 + a3 s23
 # and r = a1 + x, the foot is p = Rz(theta_1) (r, ca y, sa y) (ca, sa: cos and sin of alpha_1;
 # ca = 0 for the paper's +-90 deg, kept so the formulas equal the DH product exactly), eqs. 2-4.
-# ``params`` is (a1, a2, a3, ca, sa): floats for one leg, or (M,) arrays of each point's leg.
-def _closed_trig(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+# ``params`` is (a1, a2, a3, ca, sa): floats for one leg, or per point a float where every leg
+# has the same value and an (M,) array of each point's leg's value otherwise. ``trig`` is
+# :func:`_closed_trig` of the joint angles, shared by the formulas evaluated at the same angles.
+_Trig = tuple[np.ndarray, np.ndarray]
+
+
+def _closed_trig(q: np.ndarray) -> _Trig:
     """The cosines and sines of theta_1, theta_2 and theta_2 + theta_3, each (3, ...)."""
     angles = np.stack([q[..., 0], q[..., 1], q[..., 1] + q[..., 2]])
     return np.cos(angles), np.sin(angles)
 
 
-def _closed_fk(params: tuple, q: np.ndarray) -> np.ndarray:
+def _closed_fk(params: tuple, trig: _Trig) -> np.ndarray:
     """Foot positions (..., 3), leg frame, of the paper's leg (eqs. 2-4)."""
     a1, a2, a3, ca, sa = params
-    (c1, c2, c23), (s1, s2, s23) = _closed_trig(q)
+    (c1, c2, c23), (s1, s2, s23) = trig
     x = a2 * c2 + a3 * c23
     y = a2 * s2 + a3 * s23
     r = a1 + x
-    out = np.empty(q.shape)
+    out = np.empty((*c1.shape, 3))
     out[..., 0] = r * c1 - ca * y * s1
     out[..., 1] = r * s1 + ca * y * c1
     out[..., 2] = sa * y
     return out
 
 
-def _closed_jacobian(params: tuple, q: np.ndarray) -> np.ndarray:
+def _closed_jacobian(params: tuple, trig: _Trig) -> np.ndarray:
     """Foot Jacobians dp/dq (..., 3, 3), leg frame, of the paper's leg."""
     a1, a2, a3, ca, sa = params
-    (c1, c2, c23), (s1, s2, s23) = _closed_trig(q)
+    (c1, c2, c23), (s1, s2, s23) = trig
     x3, y3 = a3 * c23, a3 * s23
     x = a2 * c2 + x3
     y = a2 * s2 + y3
     r = a1 + x
-    out = np.empty((*q.shape, 3))
+    out = np.empty((*c1.shape, 3, 3))
     # column 1: Rz' (r, ca y) = (-p_y, p_x, 0)
     out[..., 0, 0] = -(r * s1 + ca * y * c1)
     out[..., 1, 0] = r * c1 - ca * y * s1
@@ -293,7 +300,7 @@ def _closed_jacobian(params: tuple, q: np.ndarray) -> np.ndarray:
     return out
 
 
-def _closed_jdot_qdot(params: tuple, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+def _closed_jdot_qdot(params: tuple, trig: _Trig, qd: np.ndarray) -> np.ndarray:
     """``J'(q, qd) qd`` (..., 3), leg frame, of the paper's leg: p'' at zero joint acceleration.
 
     With u = (r, ca y) and w1 = theta_1', p''_xy = Rz(theta_1) (u'' + 2 w1 S u' - w1^2 u)
@@ -301,7 +308,7 @@ def _closed_jdot_qdot(params: tuple, q: np.ndarray, qd: np.ndarray) -> np.ndarra
     ``-(a2 (c2, s2) w2^2 + a3 (c23, s23) w23^2)`` with w2 = theta_2', w23 = theta_2' + theta_3'.
     """
     a1, a2, a3, ca, sa = params
-    (c1, c2, c23), (s1, s2, s23) = _closed_trig(q)
+    (c1, c2, c23), (s1, s2, s23) = trig
     w1, w2 = qd[..., 0], qd[..., 1]
     w23 = w2 + qd[..., 2]
     x = a2 * c2 + a3 * c23
@@ -314,7 +321,7 @@ def _closed_jdot_qdot(params: tuple, q: np.ndarray, qd: np.ndarray) -> np.ndarra
     ydd = -a2 * s2 * w2sq - a3 * s23 * w23sq
     b0 = xdd - 2.0 * ca * w1 * yd - w1sq * r
     b1 = ca * ydd + 2.0 * w1 * xd - w1sq * ca * y
-    out = np.empty(q.shape)
+    out = np.empty(qd.shape)
     out[..., 0] = c1 * b0 - s1 * b1
     out[..., 1] = s1 * b0 + c1 * b1
     out[..., 2] = sa * ydd
@@ -549,7 +556,8 @@ class LegSet:
     point's leg are gathered and the formulas evaluated once for all points; otherwise each
     leg is called on its own points, in their order. Errors (a target out of reach, a joint
     limit) are raised by the first failing leg (in leg order) on its own points, with its
-    message, so an error names the same point as the leg's own call.
+    message, so an error names the same point as the leg's own call. :meth:`at` keeps what
+    the forward kinematics, the Jacobians and ``J' qd`` share at the same angles.
 
     Attributes:
         kins: the legs, in leg order.
@@ -567,14 +575,20 @@ class LegSet:
         self._parallel = bool(np.all(self.rotation == np.eye(3)))
         if self.closed_form:
             dh = [k for k in kins if isinstance(k, DHLeg)]
-            self._table = np.array([k._params for k in dh], dtype=float)
+            table = np.array([k._params for k in dh], dtype=float)
+            # per parameter: a float where every leg has the same value (nothing to gather)
+            self._table = tuple(
+                float(column[0]) if np.all(column == column[0]) else column.copy()
+                for column in table.T
+            )
             self._sign = np.array([k._sign for k in dh])
-            self._lower = np.array([k.lower_rad for k in kins])
-            self._upper = np.array([k.upper_rad for k in kins])
+            # the joint limits widened by the tolerance of each leg's own check, rad
+            self._lower = np.array([k.lower_rad for k in kins]) - 1e-12
+            self._upper = np.array([k.upper_rad for k in kins]) + 1e-12
 
     def _params(self, leg: np.ndarray) -> tuple:
-        table = self._table[leg]
-        return tuple(table[:, i] for i in range(5))
+        """The closed forms' ``(a1, a2, a3, ca, sa)`` of points of legs ``leg`` (M,)."""
+        return tuple(p if isinstance(p, float) else p[leg] for p in self._table)
 
     def _each_leg(self, leg: np.ndarray) -> list[tuple[int, np.ndarray]]:
         """``(i, rows)`` of every leg with points, rows in their order."""
@@ -592,6 +606,10 @@ class LegSet:
             out[rows] = getattr(self.kins[i], method)(*(x[rows] for x in arrays))
         return out
 
+    def at(self, q: np.ndarray, leg: np.ndarray) -> LegPoses:
+        """The legs at joint angles q (M, 3) rad, point m of leg ``leg[m]``."""
+        return LegPoses(self, q, leg)
+
     def body_to_leg(self, p_body: np.ndarray, leg: np.ndarray) -> np.ndarray:
         """Body-frame points (M, 3) to their legs' frames, m."""
         return self.rotate_to_leg(p_body - self.hip[leg], leg)
@@ -604,24 +622,15 @@ class LegSet:
 
     def fk(self, q: np.ndarray, leg: np.ndarray) -> np.ndarray:
         """Foot positions (M, 3), each in its leg's frame, m, of joint angles q (M, 3) rad."""
-        if self.closed_form:
-            return _closed_fk(self._params(leg), q)
-        return self._per_leg("fk", leg, q)
+        return self.at(q, leg).fk()
 
     def fk_body(self, q: np.ndarray, leg: np.ndarray) -> np.ndarray:
         """Foot positions (M, 3) in the body frame, m."""
-        if not self.closed_form:
-            return self._per_leg("fk_body", leg, q)
-        p = self.fk(q, leg)
-        if self._parallel:
-            return self.hip[leg] + p
-        return self.hip[leg] + np.einsum("mij,mj->mi", self.rotation[leg], p)
+        return self.at(q, leg).fk_body()
 
     def jacobian(self, q: np.ndarray, leg: np.ndarray) -> np.ndarray:
         """Foot Jacobians (M, 3, 3), leg frames, m/rad."""
-        if self.closed_form:
-            return _closed_jacobian(self._params(leg), q)
-        return self._per_leg("jacobian", leg, q, shape=(3, 3))
+        return self.at(q, leg).jacobian()
 
     def jacobian_body(self, q: np.ndarray, leg: np.ndarray) -> np.ndarray:
         """Foot Jacobians (M, 3, 3) in the body frame (``R_leg @ J``), m/rad."""
@@ -632,31 +641,13 @@ class LegSet:
 
     def jdot_qdot(self, q: np.ndarray, qd: np.ndarray, leg: np.ndarray) -> np.ndarray:
         """``J'(q, qd) qd`` (M, 3), leg frames, m/s^2."""
-        if self.closed_form:
-            return _closed_jdot_qdot(self._params(leg), q, qd)
-        return self._per_leg("jdot_qdot", leg, q, qd)
+        return self.at(q, leg).jdot_qdot(qd)
 
     def inverse_jacobians(
         self, q: np.ndarray, leg: np.ndarray, time_s: np.ndarray
     ) -> np.ndarray:
-        """Inverse foot Jacobians (M, 3, 3), leg frames, rad/m, as :func:`inverse_jacobians`.
-
-        Args:
-            q: (M, 3) joint angles, rad.
-            leg: (M,) leg index of each point.
-            time_s: (M,) sample times named in an error, s.
-
-        Raises:
-            TrajectoryError: a Jacobian is singular (the first such leg, in leg order, names
-                its first singular point).
-        """
-
-        def singular(cond: np.ndarray, bad: np.ndarray) -> None:
-            first = int(np.min(leg[bad]))
-            mine = leg == first
-            _raise_singular(self.kins[first], q[mine], cond[mine], bad[mine], time_s[mine])
-
-        return _checked_inverse(self.jacobian(q, leg), singular)
+        """Inverse foot Jacobians (M, 3, 3), leg frames, rad/m: see :class:`LegPoses`."""
+        return self.at(q, leg).inverse_jacobians(time_s)
 
     def ik(
         self,
@@ -690,12 +681,99 @@ class LegSet:
             return out
         q, bad, _ = _closed_ik(self._params(leg), self._sign[leg], p, branch)
         if not np.any(bad):  # within reach: then the joint limits
-            bad = np.any((q < self._lower[leg] - 1e-12) | (q > self._upper[leg] + 1e-12), -1)
+            bad = np.any((q < self._lower[leg]) | (q > self._upper[leg]), -1)
         if np.any(bad):  # the first failing leg raises its own error on its own points
             first = int(np.min(leg[bad]))
             mine = leg == first
             self.kins[first].ik(p[mine], branch, time_s=None if time_s is None else times[mine])
         return q
+
+
+class LegPoses:
+    """Points of several legs at joint angles, for what is evaluated at those angles.
+
+    Where every leg is a closed-form :class:`DHLeg`, the points' leg parameters and the
+    cosines and sines of their angles are computed once, and shared by the forward
+    kinematics, the Jacobians and ``J' qd`` (and by the poses of a slice of the points,
+    :meth:`rows`); otherwise each leg is called on its own points.
+
+    Attributes:
+        legs: the legs.
+        q: (M, 3) joint angles, rad.
+        leg: (M,) leg index of each point.
+    """
+
+    def __init__(
+        self,
+        legs: LegSet,
+        q: np.ndarray,
+        leg: np.ndarray,
+        shared: tuple[tuple, _Trig] | None = None,
+    ) -> None:
+        self.legs, self.q, self.leg = legs, q, leg
+        if shared is None and legs.closed_form:
+            shared = (legs._params(leg), _closed_trig(q))
+        # the closed forms' parameters and trig of the points (None: legs without them)
+        self._shared = shared
+
+    def rows(self, rows: slice) -> LegPoses:
+        """The poses of the points ``rows``, sharing what was computed for all of them."""
+        shared = None
+        if self._shared is not None:
+            params, (cos, sin) = self._shared
+            shared = (
+                tuple(p if isinstance(p, float) else p[rows] for p in params),
+                (cos[:, rows], sin[:, rows]),
+            )
+        return LegPoses(self.legs, self.q[rows], self.leg[rows], shared)
+
+    def fk(self) -> np.ndarray:
+        """Foot positions (M, 3), each in its leg's frame, m."""
+        if self._shared is None:
+            return self.legs._per_leg("fk", self.leg, self.q)
+        return _closed_fk(*self._shared)
+
+    def fk_body(self) -> np.ndarray:
+        """Foot positions (M, 3) in the body frame, m."""
+        legs = self.legs
+        if self._shared is None:
+            return legs._per_leg("fk_body", self.leg, self.q)
+        p = self.fk()
+        if legs._parallel:
+            return legs.hip[self.leg] + p
+        return legs.hip[self.leg] + np.einsum("mij,mj->mi", legs.rotation[self.leg], p)
+
+    def jacobian(self) -> np.ndarray:
+        """Foot Jacobians (M, 3, 3), leg frames, m/rad."""
+        if self._shared is None:
+            return self.legs._per_leg("jacobian", self.leg, self.q, shape=(3, 3))
+        return _closed_jacobian(*self._shared)
+
+    def jdot_qdot(self, qd: np.ndarray) -> np.ndarray:
+        """``J'(q, qd) qd`` (M, 3), leg frames, m/s^2, of joint velocities qd (M, 3) rad/s."""
+        if self._shared is None:
+            return self.legs._per_leg("jdot_qdot", self.leg, self.q, qd)
+        return _closed_jdot_qdot(*self._shared, qd)
+
+    def inverse_jacobians(self, time_s: np.ndarray) -> np.ndarray:
+        """Inverse foot Jacobians (M, 3, 3), leg frames, rad/m, as :func:`inverse_jacobians`.
+
+        Args:
+            time_s: (M,) sample times named in an error, s.
+
+        Raises:
+            TrajectoryError: a Jacobian is singular (the first such leg, in leg order, names
+                its first singular point).
+        """
+        leg, q = self.leg, self.q
+
+        def singular(cond: np.ndarray, bad: np.ndarray) -> None:
+            first = int(np.min(leg[bad]))
+            mine = leg == first
+            kin = self.legs.kins[first]
+            _raise_singular(kin, q[mine], cond[mine], bad[mine], time_s[mine])
+
+        return _checked_inverse(self.jacobian(), singular)
 
 
 def leg_set(robot: Robot) -> LegSet:
@@ -724,6 +802,7 @@ __all__ = [
     "BRANCHES",
     "DHLeg",
     "LegKinematics",
+    "LegPoses",
     "LegSet",
     "NumericLeg",
     "inverse_jacobians",

@@ -1003,9 +1003,8 @@ def _plan_legs(
         at, at_leg, when = [*at, q_mid], [*at_leg, lift_leg], [*when, lifts + t_mid]
     if not paper:
         at, at_leg, when = [q_support, *at], [support_leg, *at_leg], [support_times, *when]
-    inverse = calls.inverse_jacobians(
-        np.concatenate(at), np.concatenate(at_leg), np.concatenate(when)
-    )
+    poses = calls.at(np.concatenate(at), np.concatenate(at_leg))
+    inverse = poses.inverse_jacobians(np.concatenate(when))
     inv_swing = inverse[0 if paper else n_support :]
     qd0 = apply_rows(inv_swing[:k], ends.v0)
     qd1 = apply_rows(inv_swing[k : 2 * k], ends.v1)
@@ -1030,7 +1029,7 @@ def _plan_legs(
         held_rd = fs.foot_velocity(held_body, body.velocity_world[rows], rows)
         v_support = calls.rotate_to_leg(held_rd, ph.sup_leg)
         held_v = apply_rows(inv_sup, v_support)
-        bias = calls.jdot_qdot(held_q, held_v, ph.sup_leg)
+        bias = poses.rows(slice(n_sup)).jdot_qdot(held_v)
         a_support = calls.rotate_to_leg(
             fs.foot_acceleration(held_body, held_rd, body.acceleration_world[rows], rows),
             ph.sup_leg,
@@ -1198,13 +1197,14 @@ def _cartesian_swings(
     foot = paired_poly_states(coeffs[ph.swing_of], tau)
     when, leg = t[ph.swg_sample], ph.swg_leg
     q = legs.set.ik(foot.position, leg, params.branch, time_s=when)
-    inverse = legs.set.inverse_jacobians(q, leg, when)
+    poses = legs.set.at(q, leg)
+    inverse = poses.inverse_jacobians(when)
     qd = apply_rows(inverse, foot.velocity)
-    qdd = apply_rows(inverse, foot.acceleration - legs.set.jdot_qdot(q, qd, leg))
+    qdd = apply_rows(inverse, foot.acceleration - poses.jdot_qdot(qd))
     swg_rows = (ph.swg_sample, leg)
     joints_q[swg_rows], joints_v[swg_rows], joints_a[swg_rows] = q, qd, qdd
     feet[swg_rows] = body.position_world[ph.swg_sample] + frames.to_world(
-        legs.set.fk_body(q, leg), ph.swg_sample
+        poses.fk_body(), ph.swg_sample
     )
 
 
