@@ -559,6 +559,9 @@ class LegSet:
     message, so an error names the same point as the leg's own call. :meth:`at` keeps what
     the forward kinematics, the Jacobians and ``J' qd`` share at the same angles.
 
+    Per-leg arrays are gathered with ``np.take(..., axis=0)``, several times faster than
+    indexing for these (M, 3) and (M, 3, 3) gathers.
+
     Attributes:
         kins: the legs, in leg order.
         closed_form: whether every leg is a closed-form :class:`DHLeg`.
@@ -612,13 +615,13 @@ class LegSet:
 
     def body_to_leg(self, p_body: np.ndarray, leg: np.ndarray) -> np.ndarray:
         """Body-frame points (M, 3) to their legs' frames, m."""
-        return self.rotate_to_leg(p_body - self.hip[leg], leg)
+        return self.rotate_to_leg(p_body - np.take(self.hip, leg, axis=0), leg)
 
     def rotate_to_leg(self, v_body: np.ndarray, leg: np.ndarray) -> np.ndarray:
         """Body-frame vectors (M, 3) in their legs' axes (``v @ R``)."""
         if self._parallel:
             return np.array(v_body, dtype=float)
-        return _rows_times(v_body, self.rotation[leg])
+        return _rows_times(v_body, np.take(self.rotation, leg, axis=0))
 
     def fk(self, q: np.ndarray, leg: np.ndarray) -> np.ndarray:
         """Foot positions (M, 3), each in its leg's frame, m, of joint angles q (M, 3) rad."""
@@ -681,7 +684,11 @@ class LegSet:
             return out
         q, bad, _ = _closed_ik(self._params(leg), self._sign[leg], p, branch)
         if not np.any(bad):  # within reach: then the joint limits
-            bad = np.any((q < self._lower[leg]) | (q > self._upper[leg]), -1)
+            outside = (q < np.take(self._lower, leg, axis=0)) | (
+                q > np.take(self._upper, leg, axis=0)
+            )
+            if np.any(outside):
+                bad = np.any(outside, -1)
         if np.any(bad):  # the first failing leg raises its own error on its own points
             first = int(np.min(leg[bad]))
             mine = leg == first
@@ -739,9 +746,10 @@ class LegPoses:
         if self._shared is None:
             return legs._per_leg("fk_body", self.leg, self.q)
         p = self.fk()
+        hip = np.take(legs.hip, self.leg, axis=0)
         if legs._parallel:
-            return legs.hip[self.leg] + p
-        return legs.hip[self.leg] + np.einsum("mij,mj->mi", legs.rotation[self.leg], p)
+            return hip + p
+        return hip + np.einsum("mij,mj->mi", np.take(legs.rotation, self.leg, axis=0), p)
 
     def jacobian(self) -> np.ndarray:
         """Foot Jacobians (M, 3, 3), leg frames, m/rad."""
