@@ -755,6 +755,9 @@ class _StackedPhases:
             swing's touchdown (S).
         touchdown_leg: (P + 2 S,) leg index of each of those support phases.
         n_sampled: P.
+        sup_cells: (3 n_sup,) flat indices of the support samples' entries in an
+            (N, n_legs, 3) array (:func:`_put_rows`).
+        swg_cells: (3 n_swg,) the same of the swing samples.
     """
 
     sup_leg: np.ndarray
@@ -768,6 +771,8 @@ class _StackedPhases:
     touchdowns: np.ndarray
     touchdown_leg: np.ndarray
     n_sampled: int
+    sup_cells: np.ndarray
+    swg_cells: np.ndarray
 
     @property
     def n_swings(self) -> int:
@@ -806,8 +811,27 @@ def _distinct_per_leg(
     return values[first], leg[first], index
 
 
+def _cells(sample: np.ndarray, leg: np.ndarray, n_legs: int) -> np.ndarray:
+    """(3 M,) flat indices of the entries (sample, leg, 0..2) of an (N, n_legs, 3) array."""
+    return ((sample * n_legs + leg)[:, None] * 3 + np.arange(3)).ravel()
+
+
+def _put_rows(out: np.ndarray, cells: np.ndarray, rows: np.ndarray) -> None:
+    """``out[sample, leg] = rows`` at the entries ``cells`` of :func:`_cells`, in place.
+
+    Args:
+        out: (N, n_legs, 3) C-contiguous array.
+        cells: (3 M,) flat indices of its entries.
+        rows: (M, 3) the values.
+
+    A flat index is several times faster than indexing by (sample, leg) pairs.
+    """
+    out.reshape(-1)[cells] = rows.reshape(-1)
+
+
 def _stacked_phases(schedule: _Schedule) -> _StackedPhases:
     """Every leg's support and swing phases in the sampled window, legs end to end."""
+    n_legs = schedule.contact.shape[1]
     start, down = schedule.start.T, schedule.contact.T  # (n_legs, N)
     sup_leg, sup_sample = np.nonzero(down)  # by leg, then by time
     swg_leg, swg_sample = np.nonzero(~down)
@@ -827,6 +851,8 @@ def _stacked_phases(schedule: _Schedule) -> _StackedPhases:
         ),
         touchdown_leg=np.concatenate([sampled_leg, lift_leg, lift_leg]),
         n_sampled=int(sampled.shape[0]),
+        sup_cells=_cells(sup_sample, sup_leg, n_legs),
+        swg_cells=_cells(swg_sample, swg_leg, n_legs),
     )
 
 
@@ -943,6 +969,7 @@ def _plan_legs(
             [kin.leg_to_body(touch) for kin, touch in zip(kins, touch_legs, strict=True)]
         )
         foothold = path_touchdowns + hold_body[ph.touchdown_leg]  # (P + 2 S, 3), world
+    held_world = np.take(foothold, ph.sup_phase, axis=0)  # (n_sup, 3) each support sample's
     p, lift_leg = ph.n_sampled, ph.lift_leg
     at_lift = slice(n_phases, n_phases + k)
     at_touch = slice(n_phases + k, n_phases + 2 * k)
@@ -976,7 +1003,7 @@ def _plan_legs(
         sup_leg, sup_sample = ph.sup_leg, ph.sup_sample
         support_leg = np.concatenate([sup_leg, lift_leg, lift_leg])
         held_body = frames.samples.to_body(
-            foothold[ph.sup_phase] - body.position_world[sup_sample], sup_sample
+            held_world - np.take(body.position_world, sup_sample, axis=0), sup_sample
         )
         support_points = np.concatenate(
             [calls.body_to_leg(held_body, sup_leg), ends.p0, ends.p1]
@@ -1012,13 +1039,14 @@ def _plan_legs(
     joints_q, joints_v, joints_a = np.zeros((3, n, n_legs, 3))
     feet = np.zeros((n, n_legs, 3))
     residual = np.zeros(n_legs)
-    sup_rows = (ph.sup_sample, ph.sup_leg)
-    feet[sup_rows] = foothold[ph.sup_phase]
+    cells = ph.sup_cells
+    _put_rows(feet, cells, held_world)
     if paper:
         support, before, after = _fitted_supports(
             ph, t, q_support, fit_tau, int(plan.support_fit_degree), support_time, residual
         )
-        joints_q[sup_rows], joints_v[sup_rows], joints_a[sup_rows] = support
+        for joints, rows in zip((joints_q, joints_v, joints_a), support, strict=True):
+            _put_rows(joints, cells, rows)
         ends_q = np.concatenate([before.position, after.position])
         ends_qd = np.concatenate([before.velocity, after.velocity])
     else:
@@ -1026,16 +1054,19 @@ def _plan_legs(
         inv_sup = inverse[:n_sup]
         held_q = q_support[:n_sup]
         fs, rows = frames.samples, ph.sup_sample
-        held_rd = fs.foot_velocity(held_body, body.velocity_world[rows], rows)
+        held_rd = fs.foot_velocity(held_body, np.take(body.velocity_world, rows, axis=0), rows)
         v_support = calls.rotate_to_leg(held_rd, ph.sup_leg)
         held_v = apply_rows(inv_sup, v_support)
         bias = poses.rows(slice(n_sup)).jdot_qdot(held_v)
         a_support = calls.rotate_to_leg(
-            fs.foot_acceleration(held_body, held_rd, body.acceleration_world[rows], rows),
+            fs.foot_acceleration(
+                held_body, held_rd, np.take(body.acceleration_world, rows, axis=0), rows
+            ),
             ph.sup_leg,
         )
-        joints_q[sup_rows], joints_v[sup_rows] = held_q, held_v
-        joints_a[sup_rows] = apply_rows(inv_sup, a_support - bias)
+        _put_rows(joints_q, cells, held_q)
+        _put_rows(joints_v, cells, held_v)
+        _put_rows(joints_a, cells, apply_rows(inv_sup, a_support - bias))
         # the support states at the swings' ends: the same points as q0 and q1, mapped with
         # the support's IK branch
         ends_q = q_support[n_sup:]
@@ -1141,18 +1172,19 @@ def _joint_swings(
     joints_q, joints_v, joints_a, feet = out
     coeffs = quintic_coefficients(0.0, t_mid, swing_time, np.stack(swings, axis=-1))
     tau = np.clip(t[ph.swg_sample] - ph.lifts[ph.swing_of], 0.0, swing_time)
-    swg_rows = (ph.swg_sample, ph.swg_leg)
-    q, qd, qdd = paired_poly_states(coeffs[ph.swing_of], tau)
-    joints_q[swg_rows], joints_v[swg_rows], joints_a[swg_rows] = q, qd, qdd
-    feet[swg_rows] = body.position_world[ph.swg_sample] + frames.to_world(
-        calls.fk_body(q, ph.swg_leg), ph.swg_sample
+    states = paired_poly_states(coeffs, tau, ph.swing_of)
+    for joints, rows in zip((joints_q, joints_v, joints_a), states, strict=True):
+        _put_rows(joints, ph.swg_cells, rows)
+    feet_world = np.take(body.position_world, ph.swg_sample, axis=0) + frames.to_world(
+        calls.fk_body(states.position, ph.swg_leg), ph.swg_sample
     )
-    k = ph.n_swings
-    joins = paired_poly_states(
-        np.concatenate([coeffs, coeffs]),
-        np.concatenate([np.zeros(k), np.full(k, swing_time)]),
+    _put_rows(feet, ph.swg_cells, feet_world)
+    # at lift-off (tau = 0) the quintic and its derivative are its first two coefficients
+    touchdown = paired_poly_states(coeffs, np.full(ph.n_swings, swing_time))
+    return (
+        np.concatenate([coeffs[..., 0], touchdown.position]),
+        np.concatenate([coeffs[..., 1], touchdown.velocity]),
     )
-    return joins.position, joins.velocity
 
 
 def _cartesian_swings(
@@ -1194,18 +1226,19 @@ def _cartesian_swings(
     conditions = np.stack([ends.p0, ends.v0, p_mid, v_mid, ends.p1, ends.v1], axis=-1)
     coeffs = quintic_coefficients(0.0, t_mid, swing_time, conditions)
     tau = np.clip(t[ph.swg_sample] - ph.lifts[ph.swing_of], 0.0, swing_time)
-    foot = paired_poly_states(coeffs[ph.swing_of], tau)
+    foot = paired_poly_states(coeffs, tau, ph.swing_of)
     when, leg = t[ph.swg_sample], ph.swg_leg
     q = legs.set.ik(foot.position, leg, params.branch, time_s=when)
     poses = legs.set.at(q, leg)
     inverse = poses.inverse_jacobians(when)
     qd = apply_rows(inverse, foot.velocity)
     qdd = apply_rows(inverse, foot.acceleration - poses.jdot_qdot(qd))
-    swg_rows = (ph.swg_sample, leg)
-    joints_q[swg_rows], joints_v[swg_rows], joints_a[swg_rows] = q, qd, qdd
-    feet[swg_rows] = body.position_world[ph.swg_sample] + frames.to_world(
+    for joints, rows in zip((joints_q, joints_v, joints_a), (q, qd, qdd), strict=True):
+        _put_rows(joints, ph.swg_cells, rows)
+    feet_world = np.take(body.position_world, ph.swg_sample, axis=0) + frames.to_world(
         poses.fk_body(), ph.swg_sample
     )
+    _put_rows(feet, ph.swg_cells, feet_world)
 
 
 def _fitted_supports(
@@ -1240,7 +1273,7 @@ def _fitted_supports(
         worst = np.max(np.abs(fit.residuals[:, :p]), axis=(0, 2))
         np.maximum.at(residual, ph.touchdown_leg[:p], worst)
     support = paired_poly_states(
-        fit.coeffs[ph.sup_phase], t[ph.sup_sample] - ph.touchdowns[ph.sup_phase]
+        fit.coeffs, t[ph.sup_sample] - ph.touchdowns[ph.sup_phase], ph.sup_phase
     )
     before = paired_poly_states(
         fit.coeffs[p : p + k], ph.lifts - (ph.lifts - support_time)

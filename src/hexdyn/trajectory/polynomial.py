@@ -140,7 +140,9 @@ def poly_states(
     )
 
 
-def paired_poly_states(coeffs: np.ndarray, t_s: np.ndarray) -> PolynomialSamples:
+def paired_poly_states(
+    coeffs: np.ndarray, t_s: np.ndarray, rows: np.ndarray | None = None
+) -> PolynomialSamples:
     """Position, velocity and acceleration of N polynomials, each at its own time.
 
     Row ``n`` of ``coeffs`` is evaluated at ``t_s[n]`` only (where :func:`poly_states` evaluates
@@ -149,17 +151,24 @@ def paired_poly_states(coeffs: np.ndarray, t_s: np.ndarray) -> PolynomialSamples
     they built); Horner's scheme.
 
     Args:
-        coeffs: ``(N, ..., K)`` coefficients, lowest power first.
+        coeffs: ``(N, ..., K)`` coefficients, lowest power first; ``(P, ..., K)`` with ``rows``.
         t_s: ``(N,)`` times, s, one per row of ``coeffs``.
+        rows: ``(N,)`` the row of ``coeffs`` (of P) each time evaluates; None: row ``n``.
 
     Returns:
         :class:`PolynomialSamples` of ``(N, ...)`` arrays.
     """
+    c = np.asarray(coeffs, dtype=float)
+    if rows is not None:
+        c = np.take(c, rows, axis=0)
     # the powers first, each a contiguous (N, ...) block; updated in place
-    c = np.ascontiguousarray(np.moveaxis(np.asarray(coeffs, dtype=float), -1, 0))
+    c = np.ascontiguousarray(np.moveaxis(c, -1, 0))
     k = c.shape[0]
-    t = np.asarray(t_s, dtype=float).reshape((-1,) + (1,) * (c.ndim - 2))
     position = c[k - 1].copy()
+    # the times repeated to the blocks' shape: in-place products without broadcasting, which
+    # NumPy runs row by row over the short trailing axes
+    t = np.repeat(np.asarray(t_s, dtype=float), math.prod(position.shape[1:]))
+    t = t.reshape(position.shape)
     velocity = np.zeros_like(position)
     acceleration = np.zeros_like(position)
     for power in range(k - 1, 0, -1):
