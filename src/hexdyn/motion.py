@@ -865,6 +865,8 @@ class _PlannerLegs:
         set: the legs, evaluated on points of several legs in one call.
         up: (n_legs, 3) the body's up axis in each leg's frame (:func:`leg_axes`).
         outward: (n_legs, 3) each leg's outward axis in its frame (:func:`leg_axes`).
+        outward_h: (n_legs, 3) its part across ``up``.
+        outward_h_norm: (n_legs,) the length of that part.
     """
 
     def __init__(self, legs: LegSet) -> None:
@@ -872,6 +874,9 @@ class _PlannerLegs:
         axes = [leg_axes(kin) for kin in legs.kins]
         self.up = np.array([up for up, _ in axes])
         self.outward = np.array([out for _, out in axes])
+        up = self.up
+        self.outward_h = self.outward - np.sum(self.outward * up, axis=-1)[:, None] * up
+        self.outward_h_norm = _norms(self.outward_h)
         self._mirror: np.ndarray | None = None  # the legs' mirror signs, once asked for
 
     def middle_joint_velocities(
@@ -1111,13 +1116,14 @@ def _middle_points(
     A swing whose stroke runs along its leg's outward axis (crab walking, the middle legs)
     has no direction across it to shift outwards: it rises straight up between its ends.
     """
-    up, outward = legs.up[lift_leg], legs.outward[lift_leg]
+    up, outward = np.take(legs.up, lift_leg, axis=0), np.take(legs.outward, lift_leg, axis=0)
     stroke = ends.p1 - ends.p0
     stroke_h = stroke - np.sum(stroke * up, axis=-1)[:, None] * up
-    out_h = outward - np.sum(outward * up, axis=-1)[:, None] * up
-    sine = np.linalg.norm(np.cross(stroke_h, out_h), axis=-1)
-    along = sine <= 1e-6 * np.linalg.norm(stroke_h, axis=-1) * np.linalg.norm(out_h, axis=-1)
-    along &= np.linalg.norm(stroke_h, axis=-1) > 1e-12
+    out_h = np.take(legs.outward_h, lift_leg, axis=0)
+    sine = _norms(_cross_rows(stroke_h, out_h))
+    stroke_norm = _norms(stroke_h)
+    along = sine <= 1e-6 * stroke_norm * np.take(legs.outward_h_norm, lift_leg)
+    along &= stroke_norm > 1e-12
     if not along.any() or params.lateral_offset_m == 0.0:
         return swing_middle_points(
             ends.p0,
@@ -1138,6 +1144,24 @@ def _middle_points(
                 up_leg=up[subset],
                 outward_leg=outward[subset],
             )
+    return out
+
+
+def _norms(vectors: np.ndarray) -> np.ndarray:
+    """(M,) the lengths of vectors (M, 3)."""
+    x, y, z = vectors[:, 0], vectors[:, 1], vectors[:, 2]
+    return np.sqrt(x * x + y * y + z * z)
+
+
+def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(M, 3) the cross products of rows (M, 3) of ``a`` and ``b``.
+
+    The formula of ``np.cross``, without its per-call axis handling (most of its time here).
+    """
+    out = np.empty(a.shape)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
     return out
 
 
