@@ -259,7 +259,8 @@ _Trig = tuple[np.ndarray, np.ndarray]
 
 def _closed_trig(q: np.ndarray) -> _Trig:
     """The cosines and sines of theta_1, theta_2 and theta_2 + theta_3, each (3, ...)."""
-    angles = np.stack([q[..., 0], q[..., 1], q[..., 1] + q[..., 2]])
+    angles = np.moveaxis(q, -1, 0).copy()  # (theta_1, theta_2, theta_3) to ... theta_2 + theta_3
+    angles[2] += angles[1]
     return np.cos(angles), np.sin(angles)
 
 
