@@ -319,8 +319,8 @@ def plan_motion(
     joints_q, joints_v, joints_a, feet, q_jump, v_jump, residual = _plan_legs(
         touch_legs, schedule, body_motion, body, plan, legs, frames
     )
-    idx_q = [i for kin in kins for i in kin.leg.idx_q]
-    idx_v = [i for kin in kins for i in kin.leg.idx_v]
+    idx_q = _columns([i for kin in kins for i in kin.leg.idx_q])
+    idx_v = _columns([i for kin in kins for i in kin.leg.idx_v])
     q[:, idx_q] = joints_q.reshape(n, -1)
     v[:, idx_v] = joints_v.reshape(n, -1)
     a[:, idx_v] = joints_a.reshape(n, -1)
@@ -380,6 +380,16 @@ def motion_info(motion: Motion) -> dict[str, object]:
         ),
         "motion_notes": list(motion.notes),
     }
+
+
+def _columns(index: list[int]) -> slice | list[int]:
+    """Column indices as a slice where they are consecutive and increasing, else the list.
+
+    Assigning columns through a slice is several times faster than through a list.
+    """
+    if index and index == list(range(index[0], index[0] + len(index))):
+        return slice(index[0], index[0] + len(index))
+    return index
 
 
 def _walk_rotation_world(plan: GaitPlan, ground: GroundPlane) -> np.ndarray | None:
@@ -811,9 +821,13 @@ def _distinct_per_leg(
     return values[first], leg[first], index
 
 
-def _cells(sample: np.ndarray, leg: np.ndarray, n_legs: int) -> np.ndarray:
-    """(3 M,) flat indices of the entries (sample, leg, 0..2) of an (N, n_legs, 3) array."""
-    return ((sample * n_legs + leg)[:, None] * 3 + np.arange(3)).ravel()
+def _cells(sample_leg: np.ndarray) -> np.ndarray:
+    """(3 M,) flat indices of the entries of an (N, n_legs, 3) array at (sample, leg) pairs.
+
+    Args:
+        sample_leg: (M,) the pairs' flat indices in an (N, n_legs) array.
+    """
+    return (sample_leg[:, None] * 3 + np.arange(3)).ravel()
 
 
 def _put_rows(out: np.ndarray, cells: np.ndarray, rows: np.ndarray) -> None:
@@ -832,11 +846,15 @@ def _put_rows(out: np.ndarray, cells: np.ndarray, rows: np.ndarray) -> None:
 def _stacked_phases(schedule: _Schedule) -> _StackedPhases:
     """Every leg's support and swing phases in the sampled window, legs end to end."""
     n_legs = schedule.contact.shape[1]
-    start, down = schedule.start.T, schedule.contact.T  # (n_legs, N)
+    down = schedule.contact.T  # (n_legs, N)
     sup_leg, sup_sample = np.nonzero(down)  # by leg, then by time
     swg_leg, swg_sample = np.nonzero(~down)
-    sampled, sampled_leg, sup_phase = _distinct_per_leg(sup_leg, start[sup_leg, sup_sample])
-    lifts, lift_leg, swing_of = _distinct_per_leg(swg_leg, start[swg_leg, swg_sample])
+    # flat indices of the (sample, leg) pairs in the (N, n_legs) arrays
+    sup_flat, swg_flat = sup_sample * n_legs + sup_leg, swg_sample * n_legs + swg_leg
+    sampled, sampled_leg, sup_phase = _distinct_per_leg(
+        sup_leg, np.take(schedule.start, sup_flat)
+    )
+    lifts, lift_leg, swing_of = _distinct_per_leg(swg_leg, np.take(schedule.start, swg_flat))
     return _StackedPhases(
         sup_leg=sup_leg,
         sup_sample=sup_sample,
@@ -851,8 +869,8 @@ def _stacked_phases(schedule: _Schedule) -> _StackedPhases:
         ),
         touchdown_leg=np.concatenate([sampled_leg, lift_leg, lift_leg]),
         n_sampled=int(sampled.shape[0]),
-        sup_cells=_cells(sup_sample, sup_leg, n_legs),
-        swg_cells=_cells(swg_sample, swg_leg, n_legs),
+        sup_cells=_cells(sup_flat),
+        swg_cells=_cells(swg_flat),
     )
 
 
