@@ -319,8 +319,8 @@ def plan_motion(
     joints_q, joints_v, joints_a, feet, q_jump, v_jump, residual = _plan_legs(
         touch_legs, schedule, body_motion, body, plan, legs, frames
     )
-    idx_q = [i for kin in kins for i in kin.leg.idx_q]
-    idx_v = [i for kin in kins for i in kin.leg.idx_v]
+    idx_q = _columns([i for kin in kins for i in kin.leg.idx_q])
+    idx_v = _columns([i for kin in kins for i in kin.leg.idx_v])
     q[:, idx_q] = joints_q.reshape(n, -1)
     v[:, idx_v] = joints_v.reshape(n, -1)
     a[:, idx_v] = joints_a.reshape(n, -1)
@@ -380,6 +380,16 @@ def motion_info(motion: Motion) -> dict[str, object]:
         ),
         "motion_notes": list(motion.notes),
     }
+
+
+def _columns(index: list[int]) -> slice | list[int]:
+    """Column indices as a slice where they are consecutive and increasing, else the list.
+
+    Assigning columns through a slice is several times faster than through a list.
+    """
+    if index and index == list(range(index[0], index[0] + len(index))):
+        return slice(index[0], index[0] + len(index))
+    return index
 
 
 def _walk_rotation_world(plan: GaitPlan, ground: GroundPlane) -> np.ndarray | None:
@@ -755,6 +765,9 @@ class _StackedPhases:
             swing's touchdown (S).
         touchdown_leg: (P + 2 S,) leg index of each of those support phases.
         n_sampled: P.
+        sup_cells: (3 n_sup,) flat indices of the support samples' entries in an
+            (N, n_legs, 3) array (:func:`_put_rows`).
+        swg_cells: (3 n_swg,) the same of the swing samples.
     """
 
     sup_leg: np.ndarray
@@ -768,6 +781,8 @@ class _StackedPhases:
     touchdowns: np.ndarray
     touchdown_leg: np.ndarray
     n_sampled: int
+    sup_cells: np.ndarray
+    swg_cells: np.ndarray
 
     @property
     def n_swings(self) -> int:
@@ -806,13 +821,40 @@ def _distinct_per_leg(
     return values[first], leg[first], index
 
 
+def _cells(sample_leg: np.ndarray) -> np.ndarray:
+    """(3 M,) flat indices of the entries of an (N, n_legs, 3) array at (sample, leg) pairs.
+
+    Args:
+        sample_leg: (M,) the pairs' flat indices in an (N, n_legs) array.
+    """
+    return (sample_leg[:, None] * 3 + np.arange(3)).ravel()
+
+
+def _put_rows(out: np.ndarray, cells: np.ndarray, rows: np.ndarray) -> None:
+    """``out[sample, leg] = rows`` at the entries ``cells`` of :func:`_cells`, in place.
+
+    Args:
+        out: (N, n_legs, 3) C-contiguous array.
+        cells: (3 M,) flat indices of its entries.
+        rows: (M, 3) the values.
+
+    A flat index is several times faster than indexing by (sample, leg) pairs.
+    """
+    out.reshape(-1)[cells] = rows.reshape(-1)
+
+
 def _stacked_phases(schedule: _Schedule) -> _StackedPhases:
     """Every leg's support and swing phases in the sampled window, legs end to end."""
-    start, down = schedule.start.T, schedule.contact.T  # (n_legs, N)
+    n_legs = schedule.contact.shape[1]
+    down = schedule.contact.T  # (n_legs, N)
     sup_leg, sup_sample = np.nonzero(down)  # by leg, then by time
     swg_leg, swg_sample = np.nonzero(~down)
-    sampled, sampled_leg, sup_phase = _distinct_per_leg(sup_leg, start[sup_leg, sup_sample])
-    lifts, lift_leg, swing_of = _distinct_per_leg(swg_leg, start[swg_leg, swg_sample])
+    # flat indices of the (sample, leg) pairs in the (N, n_legs) arrays
+    sup_flat, swg_flat = sup_sample * n_legs + sup_leg, swg_sample * n_legs + swg_leg
+    sampled, sampled_leg, sup_phase = _distinct_per_leg(
+        sup_leg, np.take(schedule.start, sup_flat)
+    )
+    lifts, lift_leg, swing_of = _distinct_per_leg(swg_leg, np.take(schedule.start, swg_flat))
     return _StackedPhases(
         sup_leg=sup_leg,
         sup_sample=sup_sample,
@@ -827,6 +869,8 @@ def _stacked_phases(schedule: _Schedule) -> _StackedPhases:
         ),
         touchdown_leg=np.concatenate([sampled_leg, lift_leg, lift_leg]),
         n_sampled=int(sampled.shape[0]),
+        sup_cells=_cells(sup_flat),
+        swg_cells=_cells(swg_flat),
     )
 
 
@@ -839,6 +883,8 @@ class _PlannerLegs:
         set: the legs, evaluated on points of several legs in one call.
         up: (n_legs, 3) the body's up axis in each leg's frame (:func:`leg_axes`).
         outward: (n_legs, 3) each leg's outward axis in its frame (:func:`leg_axes`).
+        outward_h: (n_legs, 3) its part across ``up``.
+        outward_h_norm: (n_legs,) the length of that part.
     """
 
     def __init__(self, legs: LegSet) -> None:
@@ -846,6 +892,9 @@ class _PlannerLegs:
         axes = [leg_axes(kin) for kin in legs.kins]
         self.up = np.array([up for up, _ in axes])
         self.outward = np.array([out for _, out in axes])
+        up = self.up
+        self.outward_h = self.outward - np.sum(self.outward * up, axis=-1)[:, None] * up
+        self.outward_h_norm = _norms(self.outward_h)
         self._mirror: np.ndarray | None = None  # the legs' mirror signs, once asked for
 
     def middle_joint_velocities(
@@ -943,6 +992,7 @@ def _plan_legs(
             [kin.leg_to_body(touch) for kin, touch in zip(kins, touch_legs, strict=True)]
         )
         foothold = path_touchdowns + hold_body[ph.touchdown_leg]  # (P + 2 S, 3), world
+    held_world = np.take(foothold, ph.sup_phase, axis=0)  # (n_sup, 3) each support sample's
     p, lift_leg = ph.n_sampled, ph.lift_leg
     at_lift = slice(n_phases, n_phases + k)
     at_touch = slice(n_phases + k, n_phases + 2 * k)
@@ -976,7 +1026,7 @@ def _plan_legs(
         sup_leg, sup_sample = ph.sup_leg, ph.sup_sample
         support_leg = np.concatenate([sup_leg, lift_leg, lift_leg])
         held_body = frames.samples.to_body(
-            foothold[ph.sup_phase] - body.position_world[sup_sample], sup_sample
+            held_world - np.take(body.position_world, sup_sample, axis=0), sup_sample
         )
         support_points = np.concatenate(
             [calls.body_to_leg(held_body, sup_leg), ends.p0, ends.p1]
@@ -1003,9 +1053,8 @@ def _plan_legs(
         at, at_leg, when = [*at, q_mid], [*at_leg, lift_leg], [*when, lifts + t_mid]
     if not paper:
         at, at_leg, when = [q_support, *at], [support_leg, *at_leg], [support_times, *when]
-    inverse = calls.inverse_jacobians(
-        np.concatenate(at), np.concatenate(at_leg), np.concatenate(when)
-    )
+    poses = calls.at(np.concatenate(at), np.concatenate(at_leg))
+    inverse = poses.inverse_jacobians(np.concatenate(when))
     inv_swing = inverse[0 if paper else n_support :]
     qd0 = apply_rows(inv_swing[:k], ends.v0)
     qd1 = apply_rows(inv_swing[k : 2 * k], ends.v1)
@@ -1013,13 +1062,14 @@ def _plan_legs(
     joints_q, joints_v, joints_a = np.zeros((3, n, n_legs, 3))
     feet = np.zeros((n, n_legs, 3))
     residual = np.zeros(n_legs)
-    sup_rows = (ph.sup_sample, ph.sup_leg)
-    feet[sup_rows] = foothold[ph.sup_phase]
+    cells = ph.sup_cells
+    _put_rows(feet, cells, held_world)
     if paper:
         support, before, after = _fitted_supports(
             ph, t, q_support, fit_tau, int(plan.support_fit_degree), support_time, residual
         )
-        joints_q[sup_rows], joints_v[sup_rows], joints_a[sup_rows] = support
+        for joints, rows in zip((joints_q, joints_v, joints_a), support, strict=True):
+            _put_rows(joints, cells, rows)
         ends_q = np.concatenate([before.position, after.position])
         ends_qd = np.concatenate([before.velocity, after.velocity])
     else:
@@ -1027,16 +1077,19 @@ def _plan_legs(
         inv_sup = inverse[:n_sup]
         held_q = q_support[:n_sup]
         fs, rows = frames.samples, ph.sup_sample
-        held_rd = fs.foot_velocity(held_body, body.velocity_world[rows], rows)
+        held_rd = fs.foot_velocity(held_body, np.take(body.velocity_world, rows, axis=0), rows)
         v_support = calls.rotate_to_leg(held_rd, ph.sup_leg)
         held_v = apply_rows(inv_sup, v_support)
-        bias = calls.jdot_qdot(held_q, held_v, ph.sup_leg)
+        bias = poses.rows(slice(n_sup)).jdot_qdot(held_v)
         a_support = calls.rotate_to_leg(
-            fs.foot_acceleration(held_body, held_rd, body.acceleration_world[rows], rows),
+            fs.foot_acceleration(
+                held_body, held_rd, np.take(body.acceleration_world, rows, axis=0), rows
+            ),
             ph.sup_leg,
         )
-        joints_q[sup_rows], joints_v[sup_rows] = held_q, held_v
-        joints_a[sup_rows] = apply_rows(inv_sup, a_support - bias)
+        _put_rows(joints_q, cells, held_q)
+        _put_rows(joints_v, cells, held_v)
+        _put_rows(joints_a, cells, apply_rows(inv_sup, a_support - bias))
         # the support states at the swings' ends: the same points as q0 and q1, mapped with
         # the support's IK branch
         ends_q = q_support[n_sup:]
@@ -1081,13 +1134,14 @@ def _middle_points(
     A swing whose stroke runs along its leg's outward axis (crab walking, the middle legs)
     has no direction across it to shift outwards: it rises straight up between its ends.
     """
-    up, outward = legs.up[lift_leg], legs.outward[lift_leg]
+    up, outward = np.take(legs.up, lift_leg, axis=0), np.take(legs.outward, lift_leg, axis=0)
     stroke = ends.p1 - ends.p0
     stroke_h = stroke - np.sum(stroke * up, axis=-1)[:, None] * up
-    out_h = outward - np.sum(outward * up, axis=-1)[:, None] * up
-    sine = np.linalg.norm(np.cross(stroke_h, out_h), axis=-1)
-    along = sine <= 1e-6 * np.linalg.norm(stroke_h, axis=-1) * np.linalg.norm(out_h, axis=-1)
-    along &= np.linalg.norm(stroke_h, axis=-1) > 1e-12
+    out_h = np.take(legs.outward_h, lift_leg, axis=0)
+    sine = _norms(_cross_rows(stroke_h, out_h))
+    stroke_norm = _norms(stroke_h)
+    along = sine <= 1e-6 * stroke_norm * np.take(legs.outward_h_norm, lift_leg)
+    along &= stroke_norm > 1e-12
     if not along.any() or params.lateral_offset_m == 0.0:
         return swing_middle_points(
             ends.p0,
@@ -1108,6 +1162,24 @@ def _middle_points(
                 up_leg=up[subset],
                 outward_leg=outward[subset],
             )
+    return out
+
+
+def _norms(vectors: np.ndarray) -> np.ndarray:
+    """(M,) the lengths of vectors (M, 3)."""
+    x, y, z = vectors[:, 0], vectors[:, 1], vectors[:, 2]
+    return np.sqrt(x * x + y * y + z * z)
+
+
+def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(M, 3) the cross products of rows (M, 3) of ``a`` and ``b``.
+
+    The formula of ``np.cross``, without its per-call axis handling (most of its time here).
+    """
+    out = np.empty(a.shape)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
     return out
 
 
@@ -1142,18 +1214,19 @@ def _joint_swings(
     joints_q, joints_v, joints_a, feet = out
     coeffs = quintic_coefficients(0.0, t_mid, swing_time, np.stack(swings, axis=-1))
     tau = np.clip(t[ph.swg_sample] - ph.lifts[ph.swing_of], 0.0, swing_time)
-    swg_rows = (ph.swg_sample, ph.swg_leg)
-    q, qd, qdd = paired_poly_states(coeffs[ph.swing_of], tau)
-    joints_q[swg_rows], joints_v[swg_rows], joints_a[swg_rows] = q, qd, qdd
-    feet[swg_rows] = body.position_world[ph.swg_sample] + frames.to_world(
-        calls.fk_body(q, ph.swg_leg), ph.swg_sample
+    states = paired_poly_states(coeffs, tau, ph.swing_of)
+    for joints, rows in zip((joints_q, joints_v, joints_a), states, strict=True):
+        _put_rows(joints, ph.swg_cells, rows)
+    feet_world = np.take(body.position_world, ph.swg_sample, axis=0) + frames.to_world(
+        calls.fk_body(states.position, ph.swg_leg), ph.swg_sample
     )
-    k = ph.n_swings
-    joins = paired_poly_states(
-        np.concatenate([coeffs, coeffs]),
-        np.concatenate([np.zeros(k), np.full(k, swing_time)]),
+    _put_rows(feet, ph.swg_cells, feet_world)
+    # at lift-off (tau = 0) the quintic and its derivative are its first two coefficients
+    touchdown = paired_poly_states(coeffs, np.full(ph.n_swings, swing_time))
+    return (
+        np.concatenate([coeffs[..., 0], touchdown.position]),
+        np.concatenate([coeffs[..., 1], touchdown.velocity]),
     )
-    return joins.position, joins.velocity
 
 
 def _cartesian_swings(
@@ -1195,17 +1268,19 @@ def _cartesian_swings(
     conditions = np.stack([ends.p0, ends.v0, p_mid, v_mid, ends.p1, ends.v1], axis=-1)
     coeffs = quintic_coefficients(0.0, t_mid, swing_time, conditions)
     tau = np.clip(t[ph.swg_sample] - ph.lifts[ph.swing_of], 0.0, swing_time)
-    foot = paired_poly_states(coeffs[ph.swing_of], tau)
+    foot = paired_poly_states(coeffs, tau, ph.swing_of)
     when, leg = t[ph.swg_sample], ph.swg_leg
     q = legs.set.ik(foot.position, leg, params.branch, time_s=when)
-    inverse = legs.set.inverse_jacobians(q, leg, when)
+    poses = legs.set.at(q, leg)
+    inverse = poses.inverse_jacobians(when)
     qd = apply_rows(inverse, foot.velocity)
-    qdd = apply_rows(inverse, foot.acceleration - legs.set.jdot_qdot(q, qd, leg))
-    swg_rows = (ph.swg_sample, leg)
-    joints_q[swg_rows], joints_v[swg_rows], joints_a[swg_rows] = q, qd, qdd
-    feet[swg_rows] = body.position_world[ph.swg_sample] + frames.to_world(
-        legs.set.fk_body(q, leg), ph.swg_sample
+    qdd = apply_rows(inverse, foot.acceleration - poses.jdot_qdot(qd))
+    for joints, rows in zip((joints_q, joints_v, joints_a), (q, qd, qdd), strict=True):
+        _put_rows(joints, ph.swg_cells, rows)
+    feet_world = np.take(body.position_world, ph.swg_sample, axis=0) + frames.to_world(
+        poses.fk_body(), ph.swg_sample
     )
+    _put_rows(feet, ph.swg_cells, feet_world)
 
 
 def _fitted_supports(
@@ -1240,7 +1315,7 @@ def _fitted_supports(
         worst = np.max(np.abs(fit.residuals[:, :p]), axis=(0, 2))
         np.maximum.at(residual, ph.touchdown_leg[:p], worst)
     support = paired_poly_states(
-        fit.coeffs[ph.sup_phase], t[ph.sup_sample] - ph.touchdowns[ph.sup_phase]
+        fit.coeffs, t[ph.sup_sample] - ph.touchdowns[ph.sup_phase], ph.sup_phase
     )
     before = paired_poly_states(
         fit.coeffs[p : p + k], ph.lifts - (ph.lifts - support_time)
