@@ -195,8 +195,9 @@ def closed_form_feet(
     n_closed = len(plan.closed_legs)
     leg = np.tile(np.arange(n_closed), n)
     angles = q[:, plan.joint_q].reshape(n * n_closed, 3)
-    p_body = legs.fk_body(angles, leg).reshape(n, n_closed, 3)
-    jac_body = legs.jacobian_body(angles, leg).reshape(n, n_closed, 3, 3)
+    poses = legs.at(angles, leg)  # the trig of every angle once, for both
+    p_body = poses.fk_body().reshape(n, n_closed, 3)
+    jac_body = poses.jacobian_body().reshape(n, n_closed, 3, 3)
     flat = jacobians.reshape(n, -1)
     if not plan.floating:  # the body frame is the world frame
         positions[:, plan.closed_legs] = p_body

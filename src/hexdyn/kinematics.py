@@ -638,10 +638,7 @@ class LegSet:
 
     def jacobian_body(self, q: np.ndarray, leg: np.ndarray) -> np.ndarray:
         """Foot Jacobians (M, 3, 3) in the body frame (``R_leg @ J``), m/rad."""
-        jac = self.jacobian(q, leg)
-        if self._parallel:
-            return jac
-        return self.rotation[leg] @ jac
+        return self.at(q, leg).jacobian_body()
 
     def jdot_qdot(self, q: np.ndarray, qd: np.ndarray, leg: np.ndarray) -> np.ndarray:
         """``J'(q, qd) qd`` (M, 3), leg frames, m/s^2."""
@@ -757,6 +754,13 @@ class LegPoses:
         if self._shared is None:
             return self.legs._per_leg("jacobian", self.leg, self.q, shape=(3, 3))
         return _closed_jacobian(*self._shared)
+
+    def jacobian_body(self) -> np.ndarray:
+        """Foot Jacobians (M, 3, 3) in the body frame (``R_leg @ J``), m/rad."""
+        jac = self.jacobian()
+        if self.legs._parallel:
+            return jac
+        return np.take(self.legs.rotation, self.leg, axis=0) @ jac
 
     def jdot_qdot(self, qd: np.ndarray) -> np.ndarray:
         """``J'(q, qd) qd`` (M, 3), leg frames, m/s^2, of joint velocities qd (M, 3) rad/s."""

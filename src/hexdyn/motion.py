@@ -1240,7 +1240,7 @@ def _cartesian_swings(
     p_mid: np.ndarray,
     out: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
 ) -> None:
-    """Every Cartesian swing of every leg (as :func:`~hexdyn.trajectory.plan_swing_cartesian`).
+    """Every Cartesian swing of every leg (as ``plan_swing(..., space="cartesian")``).
 
     Each foot coordinate follows a quintic through lift-off, the middle point and touchdown,
     crossing the middle horizontally along the stroke at ``1.875 * stroke / duration``; the
