@@ -51,12 +51,12 @@ def _remembered(
 
 def pinocchio_data(model: pin.Model) -> pin.Data:
     """The ``pinocchio.Data`` of ``model`` for the calling thread."""
-    return _remembered(
-        "data",
-        model,
-        model.createData,
-        lambda data: len(data.oMf) != model.nframes or len(data.oMi) != model.njoints,
+    sizes = (model.nframes, model.njoints)  # a Data is sized for its model's frames and joints
+    data: pin.Data
+    data, _ = _remembered(
+        "data", model, lambda: (model.createData(), sizes), lambda kept: kept[1] != sizes
     )
+    return data
 
 
 def model_pool(model: pin.Model) -> pin.ModelPool:
