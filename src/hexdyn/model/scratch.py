@@ -22,6 +22,7 @@ import pinocchio as pin
 
 _T = TypeVar("_T")
 _LOCAL = threading.local()
+_NONE: dict[int, tuple[weakref.ref, Any]] = {}
 
 
 def _remembered(
@@ -52,6 +53,10 @@ def _remembered(
 def pinocchio_data(model: pin.Model) -> pin.Data:
     """The ``pinocchio.Data`` of ``model`` for the calling thread."""
     sizes = (model.nframes, model.njoints)  # a Data is sized for its model's frames and joints
+    entry = getattr(_LOCAL, "data", _NONE).get(id(model))  # the path of every torque query
+    if entry is not None and entry[0]() is model and entry[1][1] == sizes:
+        kept: pin.Data = entry[1][0]
+        return kept
     data: pin.Data
     data, _ = _remembered(
         "data", model, lambda: (model.createData(), sizes), lambda kept: kept[1] != sizes
