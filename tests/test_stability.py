@@ -186,3 +186,41 @@ def test_one_margin_of_non_finite_input_is_nan_and_agrees_with_the_batched_margi
     feet_world[1, 2, 0] = bad
     batched = support_margins(com, feet_world, np.ones((2, 4), dtype=bool))
     assert np.isnan(batched).all()
+
+
+def test_support_sets_hold_every_sample_once_with_its_legs():
+    from hexdyn.stability import contact_groups, support_sets
+
+    rng = np.random.default_rng(3)
+    contact = rng.random((200, 6)) < 0.5
+    sets = support_sets(contact_groups(contact), 200, 6)
+    rows = np.sort(np.concatenate([rows for rows, _ in sets]))
+    np.testing.assert_array_equal(rows, np.arange(200))
+    assert [legs.shape[1] for _, legs in sets] == sorted({int(k) for k in contact.sum(axis=1)})
+    for rows, legs in sets:
+        for row, row_legs in zip(rows, legs, strict=True):
+            np.testing.assert_array_equal(row_legs, np.flatnonzero(contact[row]))
+
+
+def test_polygons_built_once_give_the_margins_of_every_point():
+    from hexdyn.stability import support_margins, support_polygons
+
+    rng = np.random.default_rng(4)
+    n = 300
+    feet = rng.uniform(-0.3, 0.3, (n, 6, 3))
+    contact = rng.random((n, 6)) < 0.6
+    feet[:10, 0, 1] = np.nan
+    polygons = support_polygons(feet, contact)
+    for _ in range(2):
+        point = rng.uniform(-0.3, 0.3, (n, 3))
+        point[10:15, 0] = np.inf
+        shared = support_margins(point, feet, contact, polygons=polygons)
+        np.testing.assert_array_equal(shared, support_margins(point, feet, contact))
+        for i in range(0, n, 7):
+            expected = stability_margin(point[i, :2], feet[i, contact[i], :2])
+            if np.isnan(expected):
+                assert np.isnan(shared[i])
+            else:
+                assert shared[i] == pytest.approx(expected, abs=1e-12)
+    with pytest.raises(InputError, match="polygons are of 300 samples, com_world of 299"):
+        support_margins(point[:299], feet[:299], contact[:299], polygons=polygons)

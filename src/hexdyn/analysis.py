@@ -32,7 +32,7 @@ from hexdyn.motion import Motion, motion_info, plan_motion, resolve_gait
 from hexdyn.payload import Payload, body_point_world, payload_offset_world, with_payload
 from hexdyn.plan import GaitPlan
 from hexdyn.result import SAMPLE_FIELDS, GaitAnalysis
-from hexdyn.stability import contact_groups, support_margins
+from hexdyn.stability import contact_groups, support_margins, support_polygons, support_sets
 from hexdyn.stance import default_plan, trunk_centre_body
 from hexdyn.torques import TERM_NAMES, torques_from_terms
 from hexdyn.trajectory.body import DiagonalSway
@@ -137,9 +137,9 @@ def distribute_over_motion(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Foot forces for the samples ``rows`` of a motion.
 
-    Samples are grouped by contact pattern (which legs support); each group is one
-    :func:`~hexdyn.contact.distribute_forces` call. ``groups`` is
-    ``contact_groups(motion.contact[rows])`` when already computed.
+    Samples are grouped by their number of support feet (:func:`~hexdyn.stability.support_sets`
+    of the contact patterns); each number is one :func:`~hexdyn.contact.distribute_forces`
+    call. ``groups`` is ``contact_groups(motion.contact[rows])`` when already computed.
 
     Returns:
         ``foot_forces`` (n, n_legs, 3) N world, ``status`` (n,) int codes of
@@ -167,19 +167,21 @@ def distribute_over_motion(
     else:
         reference, wrench_all = _paper_wrench(robot, motion, rows)
         feet = terms.foot_positions_world
-    for legs, sel in contact_groups(contact) if groups is None else groups:
-        if legs.size == 0:
+    if groups is None:
+        groups = contact_groups(contact)
+    for sel, legs in support_sets(groups, n, robot.n_legs):
+        if legs.shape[1] == 0:
             status[sel] = STATUS_NAMES.index("unbalanced")
             residual[sel] = np.linalg.norm(wrench_all[sel], axis=1)
             continue
         if options.model == "whole-body":
             # J_base^T of every support foot side by side: (s, 6, 3k)
-            blocks = jacobian_base[sel][:, legs]  # (s, k, 3, 6)
-            maps = np.moveaxis(blocks, -1, 1).reshape(len(sel), 6, 3 * legs.size)
+            blocks = jacobian_base[sel[:, None], legs]  # (s, k, 3, 6)
+            maps = np.moveaxis(blocks, -1, 1).reshape(len(sel), 6, 3 * legs.shape[1])
         else:
-            maps = contact_map(feet[sel][:, legs], reference[sel])  # (s, 6, 3k)
+            maps = contact_map(feet[sel[:, None], legs], reference[sel])  # (s, 6, 3k)
         batch = distribute_forces(maps, wrench_all[sel], options, normals=normals)
-        forces[sel[:, None], legs[None, :]] = batch.forces_world
+        forces[sel[:, None], legs] = batch.forces_world
         status[sel] = batch.status
         residual[sel] = batch.residual_norm
     return forces, status, residual
@@ -313,8 +315,12 @@ def _analyze_motion(
     tau, parts = torques_from_terms(robot, terms, foot_forces)
     # copies: the dynamics terms' arrays are views of one block that holds the Jacobians too
     feet, com = terms.foot_positions_world.copy(), terms.com_world.copy()
-    margin = support_margins(com, feet, motion.contact, groups=groups)
-    zmp_margin = dynamic_margins(motion.q, terms.rnea[:, :6], feet, motion.contact, groups=groups)
+    # one set of support polygons for the static margin (the CoM) and the dynamic one (the ZMP)
+    polygons = support_polygons(feet, motion.contact, groups=groups)
+    margin = support_margins(com, feet, motion.contact, polygons=polygons)
+    zmp_margin = dynamic_margins(
+        motion.q, terms.rnea[:, :6], feet, motion.contact, polygons=polygons
+    )
     return GaitAnalysis(
         robot=robot,
         gait=pattern.name,

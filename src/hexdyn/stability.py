@@ -9,6 +9,7 @@ or point (never positive).
 
 from __future__ import annotations
 
+import itertools
 from typing import NamedTuple
 
 import numpy as np
@@ -105,14 +106,191 @@ def contact_groups(contact: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         codes = contact.astype(np.int64) @ (np.int64(1) << np.arange(n_legs, dtype=np.int64))
     else:  # pragma: no cover - more legs than bits
         codes = np.unique(contact, axis=0, return_inverse=True)[1].ravel()
-    inverse = np.unique(codes, return_inverse=True)[1]
-    order = np.argsort(inverse, kind="stable")
-    bounds = np.flatnonzero(np.diff(inverse[order])) + 1
-    groups = []
-    for members in np.split(order, bounds):
-        groups.append((np.flatnonzero(contact[members[0]]), members))
+    order = np.argsort(codes, kind="stable")  # the samples of each pattern together, in order
+    bounds = [0, *(np.flatnonzero(np.diff(codes[order])) + 1).tolist(), n]
+    groups = [
+        (np.flatnonzero(contact[order[start]]), order[start:stop])
+        for start, stop in itertools.pairwise(bounds)
+    ]
     groups.sort(key=lambda group: int(group[1][0]))
     return groups
+
+
+def support_sets(
+    groups: list[tuple[np.ndarray, np.ndarray]], n_samples: int, n_legs: int
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The contact groups of each number of support feet merged: one batch per number k.
+
+    Args:
+        groups: ``(legs, samples)`` per contact pattern, as :func:`contact_groups` gives.
+        n_samples: the number of samples the groups index, N.
+        n_legs: the number of legs they index.
+
+    Returns:
+        ``(samples (s,), legs (s, k))`` per number of support feet k, k ascending: the
+        samples with k feet down and, row by row, the indices of their support legs.
+
+    Raises:
+        InputError: a group with feet down names samples or legs outside ``n_samples`` and
+            ``n_legs`` (negative or beyond).
+    """
+    by_size: dict[int, list[tuple[np.ndarray, np.ndarray]]] = {}
+    for legs, rows in groups:
+        legs_array = np.asarray(legs)
+        by_size.setdefault(legs_array.size, []).append((legs_array, np.asarray(rows)))
+    sets = []
+    for k, parts in sorted(by_size.items()):
+        rows = np.concatenate([part_rows for _, part_rows in parts])
+        patterns = np.array([part_legs for part_legs, _ in parts]).reshape(len(parts), k)
+        if k and rows.size and (
+            rows.min() < 0 or rows.max() >= n_samples or patterns.min() < 0
+            or patterns.max() >= n_legs
+        ):
+            raise InputError(
+                f"groups name samples {rows.min()} to {rows.max()} and legs {patterns.min()} "
+                f"to {patterns.max()}, outside the {n_samples} samples and {n_legs} legs of "
+                "contact (indices from 0); pass groups=contact_groups(contact) or None"
+            )
+        counts = [part_rows.size for _, part_rows in parts]
+        sets.append((rows, np.repeat(patterns, counts, axis=0)))
+    return sets
+
+
+def _samples_last(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A C-contiguous copy of ``values`` (..., s) and which samples are finite, (s,) bool.
+
+    The samples last and contiguous: every operation on the copy runs over the samples in
+    stride-1 loops, whatever the layout of ``values`` (a transposed view of (s, ..., 2)). The
+    copy is 0 at the samples that are not finite (their results are NaN).
+    """
+    out = np.ascontiguousarray(values, dtype=float)
+    finite = np.isfinite(out).all(axis=tuple(range(out.ndim - 1)))
+    if not finite.all():
+        out[..., ~finite] = 0.0
+    return out, finite
+
+
+class _Polygons:
+    """The support polygons of s samples with k >= 1 support feet each, for margins of points.
+
+    What depends on the feet alone, computed once: the segment between each pair of feet, the
+    ordered pairs that are edges of the hull (every other foot on their left, within
+    :data:`TURN_TOL_M2`) and whether the hull has an area.
+
+    Attributes:
+        finite: (s,) bool, every (x, y) of the sample's feet finite.
+        fx, fy: (k, s) the feet's x and y, m (0 where not finite).
+    """
+
+    def __init__(self, feet_xy: np.ndarray) -> None:
+        """The polygons of the feet ``feet_xy`` (s, k, 2), m."""
+        k = feet_xy.shape[1]
+        (fx, fy), self.finite = _samples_last(feet_xy.transpose(2, 1, 0))
+        self.fx, self.fy = fx, fy
+        if k == 1:
+            return
+        # each pair of feet's segment: start (sx, sy), extent (ex, ey), squared length (pairs, s)
+        a, b = np.nonzero(~np.eye(k, dtype=bool))  # ordered pairs of distinct feet
+        i, j = a[a < b], b[a < b]
+        self.sx, self.sy = fx[i], fy[i]
+        self.ex, self.ey = fx[j] - fx[i], fy[j] - fy[i]
+        length2 = self.ex * self.ex + self.ey * self.ey
+        self.length2 = np.where(length2 > 0.0, length2, 1.0)
+        # each ordered pair of distinct feet (a, b): an edge when every foot is on its left
+        self.ax, self.ay = fx[a], fy[a]  # (e, s)
+        self.abx, self.aby = fx[b] - fx[a], fy[b] - fy[a]
+        turn = self.abx[:, None] * (fy[None] - self.ay[:, None]) - self.aby[:, None] * (
+            fx[None] - self.ax[:, None]
+        )
+        self.has_area = np.any(np.abs(turn) > TURN_TOL_M2, axis=(0, 1))
+        self.norm = np.sqrt(self.abx * self.abx + self.aby * self.aby)
+        self.is_edge = (turn.min(axis=1) >= -TURN_TOL_M2) & (self.norm > 0.0)
+
+    def margins(self, point_xy: np.ndarray) -> np.ndarray:
+        """(s,) the margins, m, of one point (s, 2) per sample (its ground projection, m).
+
+        The signed distance to the hull of the feet, positive inside; minus the distance to
+        the nearest segment between two feet outside or when the feet are collinear; minus the
+        distance to the foot for k = 1; NaN where an (x, y) is not finite.
+        """
+        (px, py), finite = _samples_last(point_xy.T)  # (s,) each
+        finite &= self.finite
+        if self.fx.shape[0] == 1:
+            dx, dy = px - self.fx[0], py - self.fy[0]
+            return np.where(finite, -np.sqrt(dx * dx + dy * dy), np.nan)
+        # outside: the distance to the nearest segment between two feet
+        along = ((px - self.sx) * self.ex + (py - self.sy) * self.ey) / self.length2
+        along = np.clip(along, 0.0, 1.0)
+        dx = px - (self.sx + along * self.ex)
+        dy = py - (self.sy + along * self.ey)
+        outside = np.sqrt(np.min(dx * dx + dy * dy, axis=0))
+        # inside: the distance to the nearest edge of the hull
+        with np.errstate(divide="ignore", invalid="ignore"):
+            signed = (self.abx * (py - self.ay) - self.aby * (px - self.ax)) / self.norm
+        inner = np.min(np.where(self.is_edge, signed, np.inf), axis=0)
+        margin = np.where(self.has_area & (inner >= 0.0), inner, -outside)
+        return np.where(finite, margin, np.nan)
+
+
+class SupportPolygons:
+    """The support polygons of N samples, built once for the margins of several points.
+
+    The samples are taken by number of support feet k (:func:`support_sets`), all those of
+    one k at once; :meth:`margins` gives the margins of a point per sample (the centre of mass,
+    the ZMP) over the same polygons.
+
+    Attributes:
+        n_samples: N.
+    """
+
+    def __init__(self, foot_positions_world: np.ndarray, sets: list[tuple[np.ndarray, np.ndarray]]):
+        """The polygons of the feet (N, n_legs, 3), m, of the ``sets`` of :func:`support_sets`."""
+        self.n_samples = foot_positions_world.shape[0]
+        self._parts = [
+            (rows, _Polygons(foot_positions_world[rows[:, None], legs, :2]))
+            for rows, legs in sets
+            if legs.shape[1]
+        ]
+
+    def margins(self, points_xy: np.ndarray) -> np.ndarray:
+        """(N,) the signed distances, m, of one point (N, 2) per sample to its polygon.
+
+        As :func:`support_margins`: positive inside, ``-inf`` with no foot down, NaN where an
+        (x, y) of the point or of a support foot is not finite.
+        """
+        margin = np.full(self.n_samples, -np.inf)
+        for rows, polygons in self._parts:
+            margin[rows] = polygons.margins(points_xy[rows])
+        return margin
+
+
+def support_polygons(
+    foot_positions_world: np.ndarray,
+    contact: np.ndarray,
+    *,
+    groups: list[tuple[np.ndarray, np.ndarray]] | None = None,
+) -> SupportPolygons:
+    """The support polygons of N samples, for :func:`support_margins` of several points.
+
+    Args:
+        foot_positions_world: (N, n_legs, 3) foot positions, m, world frame.
+        contact: (N, n_legs) bool, True where the foot supports.
+        groups: ``contact_groups(contact)`` when already computed.
+
+    Raises:
+        InputError: the shapes do not agree, or ``groups`` names samples or legs outside
+            them (negative or beyond).
+    """
+    feet = np.asarray(foot_positions_world, dtype=float)
+    down = np.asarray(contact, dtype=bool)
+    if feet.ndim != 3 or feet.shape[2] != 3 or down.shape != feet.shape[:2]:
+        raise InputError(
+            "foot_positions_world must have shape (N, n_legs, 3) and contact (N, n_legs), got "
+            f"{feet.shape} and {down.shape}"
+        )
+    n, n_legs = down.shape
+    sets = support_sets(contact_groups(down) if groups is None else groups, n, n_legs)
+    return SupportPolygons(feet, sets)
 
 
 def support_margins(
@@ -121,55 +299,46 @@ def support_margins(
     contact: np.ndarray,
     *,
     groups: list[tuple[np.ndarray, np.ndarray]] | None = None,
+    polygons: SupportPolygons | None = None,
 ) -> np.ndarray:
     """Static stability margins of many samples at once, m (positive inside), (N,).
 
     The same margin as :func:`hexdyn.stability.stability_margin`: the signed distance of the
     centre of mass's ground projection to the convex hull of the support feet (its boundary
     inside, the hull outside; minus the distance to the segment or point when the feet are
-    collinear; ``-inf`` with no foot down), all the samples of a contact pattern at once
-    (:func:`_group_margins`). An edge of the hull is a pair of feet with every other foot on
-    its left (within :data:`TURN_TOL_M2`, the hull's collinearity tolerance); inside means on
-    the left of every edge, and the distance outside is the distance to the nearest segment
-    between two feet (all of them lie in the hull, the hull's edges among them). It is checked
-    against :func:`stability_margin`, which builds the hull (Andrew's monotone chain).
+    collinear; ``-inf`` with no foot down), all the samples of a number of support feet at
+    once (:class:`SupportPolygons`). An edge of the hull is a pair of feet with every other
+    foot on its left (within :data:`TURN_TOL_M2`, the hull's collinearity tolerance); inside
+    means on the left of every edge, and the distance outside is the distance to the nearest
+    segment between two feet (all of them lie in the hull, the hull's edges among them). It is
+    checked against :func:`stability_margin`, which builds the hull (Andrew's monotone chain).
 
     Args:
         com_world: (N, 3) centre of mass, m, world frame.
         foot_positions_world: (N, n_legs, 3) foot positions, m, world frame.
         contact: (N, n_legs) bool, True where the foot supports.
         groups: ``contact_groups(contact)`` when already computed.
+        polygons: ``support_polygons(foot_positions_world, contact)`` when already built
+            (``groups`` is then not used).
 
     Returns:
         (N,) margins, m; NaN where the (x, y) of the centre of mass or of a support foot is
         NaN or inf.
 
     Raises:
-        InputError: the shapes do not agree, or ``groups`` names samples or legs outside
-            them (negative or beyond).
+        InputError: the shapes do not agree (the polygons' samples among them), or ``groups``
+            names samples or legs outside them (negative or beyond).
     """
     down = np.asarray(contact, dtype=bool)
     n = _check_margin_inputs(com_world, foot_positions_world, down)
-    margin = np.full(n, -np.inf)
-    if groups is None:
-        groups = contact_groups(down)
-    n_legs = down.shape[1]
-    for group_legs, group_rows in groups:
-        legs, rows = np.asarray(group_legs), np.asarray(group_rows)
-        if legs.size:
-            if rows.size and (
-                rows.min() < 0 or rows.max() >= n or legs.min() < 0 or legs.max() >= n_legs
-            ):
-                raise InputError(
-                    f"groups name samples {rows.min()} to {rows.max()} and legs {legs.min()} "
-                    f"to {legs.max()}, outside the {n} samples and {n_legs} legs of contact "
-                    "(indices from 0); pass groups=contact_groups(contact) or None"
-                )
-            margin[rows] = _group_margins(
-                np.asarray(com_world, dtype=float)[rows, :2],
-                np.asarray(foot_positions_world, dtype=float)[rows][:, legs, :2],
-            )
-    return margin
+    if polygons is None:
+        polygons = support_polygons(foot_positions_world, down, groups=groups)
+    elif polygons.n_samples != n:
+        raise InputError(
+            f"polygons are of {polygons.n_samples} samples, com_world of {n}: build them with "
+            "support_polygons(foot_positions_world, contact)"
+        )
+    return polygons.margins(np.asarray(com_world, dtype=float)[:, :2])
 
 
 def _check_margin_inputs(com: np.ndarray, feet: np.ndarray, contact: np.ndarray) -> int:
@@ -193,50 +362,6 @@ def _check_margin_inputs(com: np.ndarray, feet: np.ndarray, contact: np.ndarray)
             f"foot_positions_world {np.shape(feet)}, got {contact.shape}"
         )
     return n
-
-
-def _group_margins(com_xy: np.ndarray, feet_xy: np.ndarray) -> np.ndarray:
-    """Margins, m, of s samples with k >= 1 support feet each, (s,).
-
-    Args:
-        com_xy: (s, 2) the centre of mass's ground projection, m.
-        feet_xy: (s, k, 2) the support feet's ground projections, m.
-
-    Returns:
-        (s,) the signed distance to the hull of the feet, positive inside; minus the distance
-        to the nearest segment between two feet outside or when the feet are collinear
-        (within :data:`TURN_TOL_M2`); minus the distance to the foot for k = 1; NaN where an
-        (x, y) is not finite.
-    """
-    k = feet_xy.shape[1]
-    finite = np.isfinite(com_xy).all(axis=1) & np.isfinite(feet_xy).all(axis=(1, 2))
-    # samples last, x and y apart: every operation runs over the samples
-    px, py = np.where(finite, com_xy.T, 0.0)  # (s,) each
-    fx, fy = np.where(finite, np.moveaxis(feet_xy, 2, 0).swapaxes(1, 2), 0.0)  # (k, s) each
-    if k == 1:
-        dx, dy = px - fx[0], py - fy[0]
-        return np.where(finite, -np.sqrt(dx * dx + dy * dy), np.nan)
-    # outside: the distance to the nearest segment between two feet
-    i, j = np.triu_indices(k, 1)
-    ex, ey = fx[j] - fx[i], fy[j] - fy[i]  # (pairs, s)
-    length2 = ex * ex + ey * ey
-    along = ((px - fx[i]) * ex + (py - fy[i]) * ey) / np.where(length2 > 0.0, length2, 1.0)
-    along = np.clip(along, 0.0, 1.0)
-    dx = px - (fx[i] + along * ex)
-    dy = py - (fy[i] + along * ey)
-    outside = np.sqrt(np.min(dx * dx + dy * dy, axis=0))
-    # inside: the distance to the nearest edge of the hull, every foot on its left
-    a, b = np.nonzero(~np.eye(k, dtype=bool))  # ordered pairs of distinct feet
-    abx, aby = fx[b] - fx[a], fy[b] - fy[a]  # (e, s)
-    turn = abx[:, None] * (fy[None] - fy[a][:, None]) - aby[:, None] * (fx[None] - fx[a][:, None])
-    has_area = np.any(np.abs(turn) > TURN_TOL_M2, axis=(0, 1))
-    norm = np.sqrt(abx * abx + aby * aby)
-    is_edge = (turn.min(axis=1) >= -TURN_TOL_M2) & (norm > 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        signed = (abx * (py - fy[a]) - aby * (px - fx[a])) / norm
-    inner = np.min(np.where(is_edge, signed, np.inf), axis=0)
-    margin = np.where(has_area & (inner >= 0.0), inner, -outside)
-    return np.where(finite, margin, np.nan)
 
 
 class StabilityReport(NamedTuple):
@@ -296,9 +421,12 @@ def stability_over_time(
 
 __all__ = [
     "StabilityReport",
+    "SupportPolygons",
     "contact_groups",
     "convex_hull_2d",
     "stability_margin",
     "stability_over_time",
     "support_margins",
+    "support_polygons",
+    "support_sets",
 ]

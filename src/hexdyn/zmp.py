@@ -17,7 +17,7 @@ import numpy as np
 
 from hexdyn.errors import InputError
 from hexdyn.foot_kinematics import base_rotations
-from hexdyn.stability import support_margins
+from hexdyn.stability import SupportPolygons, support_margins
 from hexdyn.trajectory.balance import zmp_on_ground
 
 #: A ZMP closer than this to the support polygon counts as on it, m (a trot's ZMP on its
@@ -75,6 +75,7 @@ def dynamic_margins(
     contact: np.ndarray,
     *,
     groups: list[tuple[np.ndarray, np.ndarray]] | None = None,
+    polygons: SupportPolygons | None = None,
 ) -> np.ndarray:
     """(N,) the signed distance of the ZMP to the support polygon, m (positive inside).
 
@@ -84,6 +85,8 @@ def dynamic_margins(
         feet_world: (N, n_legs, 3) the feet, m, world.
         contact: (N, n_legs) bool.
         groups: ``contact_groups(contact)`` when already computed.
+        polygons: ``support_polygons(feet_world, contact)`` when already built (those of the
+            static margins: ``groups`` is then not used).
 
     Returns:
         The margins; ``-inf`` with no foot down, NaN where the ZMP does not exist.
@@ -98,7 +101,7 @@ def dynamic_margins(
         )
     zmp = zmp_world(q, base_rows, feet_world, contact)
     point = np.column_stack([zmp, np.zeros(n)])
-    return support_margins(point, feet_world, contact, groups=groups)
+    return support_margins(point, feet_world, contact, groups=groups, polygons=polygons)
 
 
 __all__ = [
