@@ -216,11 +216,12 @@ def gram_solve(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``x = A^T (A A^T + reg I)^-1 w`` for every sample, by a Cholesky factorisation.
 
-    The factorisation runs over all samples at once, one entry of the r x r factor at a time
-    (each entry one vector operation over the N samples): for these small matrices (r = 6)
-    that is about four times faster than a stacked ``np.linalg.cholesky``, whose cost is one
-    LAPACK call per sample. Every sample sees the operations of a textbook Cholesky in the
-    textbook order.
+    The factorisation runs over all samples at once, one column of the r x r factor at a time,
+    each step a few vector operations over the N samples (laid out last, contiguous); a
+    stacked ``np.linalg.cholesky`` costs one LAPACK call per sample for these small matrices
+    (r = 6). Every sample sees the operations of a textbook Cholesky in the textbook order
+    (the Gram matrix's entries are einsum's dot products). A sample whose pivot fails goes on
+    with NaN or inf, discarded at the end.
 
     Args:
         A: (N, r, c) finite matrices.
@@ -232,31 +233,36 @@ def gram_solve(
         numerically positive definite or a squared pivot is at most :data:`PIVOT_RTOL` times
         its largest diagonal entry (``x`` is 0 there: solve those samples another way).
     """
-    rows = A.shape[1]
+    n, rows = A.shape[0], A.shape[1]
     a = np.ascontiguousarray(np.swapaxes(A, 0, 1))  # (r, N, c): row i of every sample
-    gram = [[np.einsum("nc,nc->n", a[i], a[j]) for j in range(i + 1)] for i in range(rows)]
+    lower = np.zeros((rows, rows, n))  # the Gram matrix's lower triangle, then its factor
     for i in range(rows):
-        gram[i][i] += regularization
-    floor = PIVOT_RTOL * np.max([gram[i][i] for i in range(rows)], axis=0)
-    factored = np.ones(A.shape[0], dtype=bool)
-    lower: list[list[np.ndarray]] = [[] for _ in range(rows)]  # lower[i][j], j <= i
-    for j in range(rows):
-        pivot = gram[j][j] - sum((lower[j][c] * lower[j][c] for c in range(j)), np.zeros(1))
-        factored &= (pivot > floor) & (pivot > 0.0)
-        root = np.sqrt(np.where(factored, pivot, 1.0))  # 1 where it failed: finite, discarded
-        lower[j].append(root)
-        for i in range(j + 1, rows):
-            entry = gram[i][j] - sum((lower[i][c] * lower[j][c] for c in range(j)), np.zeros(1))
-            lower[i].append(entry / root)
-    # L y = w, then L^T lam = y
-    y: list[np.ndarray] = []
-    for i in range(rows):
-        y.append((w[:, i] - sum((lower[i][c] * y[c] for c in range(i)), np.zeros(1))) / lower[i][i])
-    for i in range(rows - 1, -1, -1):
-        y[i] = (y[i] - sum((lower[c][i] * y[c] for c in range(i + 1, rows)), np.zeros(1))) / lower[
-            i
-        ][i]
-    x = np.einsum("nrc,nr->nc", A, np.stack(y, axis=1))
+        np.einsum("nc,jnc->jn", a[i], a[: i + 1], out=lower[i, : i + 1])
+    diagonal = lower.reshape(rows * rows, n)[:: rows + 1]  # (r, N), a view
+    diagonal += regularization
+    floor = PIVOT_RTOL * diagonal.max(axis=0)
+    pivots = np.empty((rows, n))
+    with np.errstate(invalid="ignore", divide="ignore"):  # in the samples that do not factor
+        for j in range(rows):
+            # column j from the diagonal down, less the products of the factor's columns before
+            column = lower[j:, j]  # (r - j, N), a view
+            if j:
+                column -= np.add.reduce(lower[j:, :j] * lower[j, :j], axis=1)
+            pivots[j] = column[0]
+            np.sqrt(column[0], out=column[0])
+            column[1:] /= column[0]
+        # L y = w, then L^T lam = y
+        y = np.array(w.T, dtype=float)  # (r, N)
+        for i in range(rows):
+            if i:
+                y[i] -= np.add.reduce(lower[i, :i] * y[:i], axis=0)
+            y[i] /= lower[i, i]
+        for i in range(rows - 1, -1, -1):
+            if i < rows - 1:
+                y[i] -= np.add.reduce(lower[i + 1 :, i] * y[i + 1 :], axis=0)
+            y[i] /= lower[i, i]
+    factored = np.logical_and.reduce(pivots > floor, axis=0)
+    x = np.einsum("nrc,nr->nc", A, y.T)
     x[~factored] = 0.0
     return x, factored
 
