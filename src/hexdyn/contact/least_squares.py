@@ -30,23 +30,6 @@ PIVOT_RTOL = 1e-8
 _DET_TEST_MARGIN = 10.0
 
 
-def skew(vectors: np.ndarray) -> np.ndarray:
-    """Cross-product matrices: ``skew(r) @ f == np.cross(r, f)``.
-
-    Args:
-        vectors: (..., 3) vectors.
-
-    Returns:
-        (..., 3, 3) skew-symmetric matrices (the paper's ``R_i``).
-    """
-    r = np.asarray(vectors, dtype=float)
-    out = np.zeros((*r.shape, 3))
-    out[..., 0, 1], out[..., 0, 2] = -r[..., 2], r[..., 1]
-    out[..., 1, 0], out[..., 1, 2] = r[..., 2], -r[..., 0]
-    out[..., 2, 0], out[..., 2, 1] = -r[..., 1], r[..., 0]
-    return out
-
-
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``np.cross(a, b)`` of (..., 3) arrays of the same shape, component by component."""
     out = np.empty(np.broadcast_shapes(a.shape, b.shape))
@@ -60,7 +43,7 @@ def contact_map(foot_positions_world: Any, reference_point_world: Any) -> np.nda
     """The matrix that maps foot forces to their total wrench (the paper's ``A_pqr``).
 
     ``A @ f.ravel() = [sum_i f_i; sum_i (p_i - o) x f_i]``; column block i is
-    ``[I3; skew(p_i - o)]``.
+    ``[I3; R_i]``, ``R_i`` the cross-product matrix of ``p_i - o`` (``R_i @ f == (p_i - o) x f``).
 
     Args:
         foot_positions_world: (k, 3) or (N, k, 3) contact points p_i, m, world frame.
@@ -86,9 +69,14 @@ def contact_map(foot_positions_world: Any, reference_point_world: Any) -> np.nda
     r = p - o[..., None, :]  # (..., k, 3)
     k = r.shape[-2]
     A = np.zeros((*r.shape[:-2], 6, 3 * k))
-    A[..., :3, :] = np.tile(np.eye(3), k)
-    moment_blocks = skew(r)  # (..., k, 3 row, 3 col)
-    A[..., 3:, :] = np.moveaxis(moment_blocks, -3, -2).reshape((*r.shape[:-2], 3, 3 * k))
+    for axis in range(3):
+        A[..., axis, axis::3] = 1.0
+    # column block i of the moment rows: the cross-product matrix of r_i (the paper's R_i),
+    # [[0, -r_z, r_y], [r_z, 0, -r_x], [-r_y, r_x, 0]]
+    x, y, z = r[..., 0], r[..., 1], r[..., 2]
+    A[..., 3, 1::3], A[..., 3, 2::3] = -z, y
+    A[..., 4, 0::3], A[..., 4, 2::3] = z, -x
+    A[..., 5, 0::3], A[..., 5, 1::3] = -y, x
     return A
 
 
