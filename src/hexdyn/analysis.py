@@ -297,6 +297,17 @@ def balanced_sway(
     return robot.derived(key, lambda: whole_body_sway(robot, pattern, walk, rate_hz)[0])
 
 
+def _status_labels(status: np.ndarray) -> np.ndarray:
+    """(n,) str: the names of the status codes (n,) of :data:`STATUS_NAMES`.
+
+    Of the width of the longest name among them (``"<U7"`` when every sample is optimal), as
+    NumPy makes strings of Python's.
+    """
+    present = np.flatnonzero(np.bincount(status, minlength=len(STATUS_NAMES)))
+    width = max((len(STATUS_NAMES[code]) for code in present), default=1)
+    return np.array(STATUS_NAMES, dtype=f"<U{width}")[status]
+
+
 def _analyze_motion(
     robot: Robot,
     pattern: GaitPattern,
@@ -339,7 +350,7 @@ def _analyze_motion(
         tau=tau,
         tau_terms={key: np.array(parts[key]) for key in TERM_NAMES},
         joint_names=robot.joint_names,
-        force_status=np.array(STATUS_NAMES, dtype=object)[status].astype(str),
+        force_status=_status_labels(status),
         wrench_residual=residual,
         base_residual=parts.base_residual,
         stability_margin=margin,
