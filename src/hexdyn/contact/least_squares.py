@@ -223,31 +223,31 @@ def gram_solve(
     """
     n, rows = A.shape[0], A.shape[1]
     a = np.ascontiguousarray(np.swapaxes(A, 0, 1))  # (r, N, c): row i of every sample
-    lower = np.zeros((rows, rows, n))  # the Gram matrix's lower triangle, then its factor
+    # the Gram matrix's lower triangle with w^T below it, then its factor with y below it: the
+    # last row of the Cholesky factor of [[A A^T + reg I, w], [w^T, .]] solves L y = w, entry
+    # by entry in the same operations as a forward substitution
+    lower = np.zeros((rows + 1, rows, n))
     for i in range(rows):
         np.einsum("nc,jnc->jn", a[i], a[: i + 1], out=lower[i, : i + 1])
-    diagonal = lower.reshape(rows * rows, n)[:: rows + 1]  # (r, N), a view
+    lower[rows] = w.T
+    diagonal = lower[:rows].reshape(rows * rows, n)[:: rows + 1]  # (r, N), a view
     diagonal += regularization
     floor = PIVOT_RTOL * diagonal.max(axis=0)
     pivots = np.empty((rows, n))
     with np.errstate(invalid="ignore", divide="ignore"):  # in the samples that do not factor
         for j in range(rows):
             # column j from the diagonal down, less the products of the factor's columns before
-            column = lower[j:, j]  # (r - j, N), a view
+            column = lower[j:, j]  # (r + 1 - j, N), a view
             if j:
                 column -= np.add.reduce(lower[j:, :j] * lower[j, :j], axis=1)
             pivots[j] = column[0]
             np.sqrt(column[0], out=column[0])
             column[1:] /= column[0]
-        # L y = w, then L^T lam = y
-        y = np.array(w.T, dtype=float)  # (r, N)
-        for i in range(rows):
-            if i:
-                y[i] -= np.add.reduce(lower[i, :i] * y[:i], axis=0)
-            y[i] /= lower[i, i]
+        # L^T lam = y
+        y = lower[rows]
         for i in range(rows - 1, -1, -1):
             if i < rows - 1:
-                y[i] -= np.add.reduce(lower[i + 1 :, i] * y[i + 1 :], axis=0)
+                y[i] -= np.add.reduce(lower[i + 1 : rows, i] * y[i + 1 :], axis=0)
             y[i] /= lower[i, i]
     factored = np.logical_and.reduce(pivots > floor, axis=0)
     x = np.einsum("nrc,nr->nc", A, y.T)
