@@ -180,6 +180,12 @@ class _Polygons:
     Attributes:
         finite: (s,) bool, every (x, y) of the sample's feet finite.
         fx, fy: (k, s) the feet's x and y, m (0 where not finite).
+        sx, sy, ex, ey: (pairs, s) each pair's segment, from (sx, sy) along (ex, ey), m.
+        length2: (pairs, s) the segments' squared lengths, m^2 (1 for a point).
+        ax, ay, abx, aby: (e, s) each ordered pair (a, b): foot a and the vector to b, m.
+        norm: (e, s) the length of (abx, aby), m.
+        is_edge: (e, s) bool, the pair is an edge of the hull, counter-clockwise.
+        has_area: (s,) bool, the feet are not collinear.
     """
 
     def __init__(self, feet_xy: np.ndarray) -> None:
@@ -243,7 +249,9 @@ class SupportPolygons:
         n_samples: N.
     """
 
-    def __init__(self, foot_positions_world: np.ndarray, sets: list[tuple[np.ndarray, np.ndarray]]):
+    def __init__(
+        self, foot_positions_world: np.ndarray, sets: list[tuple[np.ndarray, np.ndarray]]
+    ) -> None:
         """The polygons of the feet (N, n_legs, 3), m, of the ``sets`` of :func:`support_sets`."""
         self.n_samples = foot_positions_world.shape[0]
         self._parts = [

@@ -232,11 +232,12 @@ def gram_solve(
     lower[rows] = w.T
     diagonal = lower[:rows].reshape(rows * rows, n)[:: rows + 1]  # (r, N), a view
     diagonal += regularization
+    # >= 0 (the diagonal is a sum of squares and reg): a pivot above it is positive
     floor = PIVOT_RTOL * diagonal.max(axis=0)
     pivots = np.empty((rows, n))
     with np.errstate(invalid="ignore", divide="ignore"):  # in the samples that do not factor
         for j in range(rows):
-            # column j from the diagonal down, less the products of the factor's columns before
+            # column j from the diagonal down (y_j last), less the products of the columns before
             column = lower[j:, j]  # (r + 1 - j, N), a view
             if j:
                 column -= np.add.reduce(lower[j:, :j] * lower[j, :j], axis=1)
