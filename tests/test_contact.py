@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 import qpsolvers
@@ -557,6 +559,23 @@ def test_gram_solve_equals_numpy_and_flags_what_it_cannot_factor():
     assert factored.all()
     lam = np.linalg.solve(A @ np.swapaxes(A, -1, -2) + 1e-3 * np.eye(6), w[..., None])
     np.testing.assert_allclose(x, (np.swapaxes(A, -1, -2) @ lam)[..., 0], rtol=1e-10, atol=1e-12)
+
+
+def test_gram_solve_of_a_sample_does_not_depend_on_the_others_that_fail(rng):
+    A = rng.normal(size=(40, 6, 9))
+    A[::4, :, 4:] = 0.0  # rank 4: the fifth pivot fails
+    A[1::4, 2:] = 0.0  # rank 2: the third pivot fails
+    A[2::4, 5] = A[2::4, 4]  # two equal rows: the last pivot fails
+    w = rng.normal(size=(40, 6))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the failed samples' NaN stay silent
+        x, factored = gram_solve(A, w, 0.0)
+    np.testing.assert_array_equal(factored, np.arange(40) % 4 == 3)
+    np.testing.assert_array_equal(x[~factored], 0.0)
+    for i in np.flatnonzero(factored):
+        alone, ok = gram_solve(A[i : i + 1], w[i : i + 1], 0.0)
+        assert ok[0]
+        np.testing.assert_array_equal(x[i], alone[0])
 
 
 # --------------------------------------------------------------------------- cone rows
