@@ -30,23 +30,6 @@ PIVOT_RTOL = 1e-8
 _DET_TEST_MARGIN = 10.0
 
 
-def skew(vectors: np.ndarray) -> np.ndarray:
-    """Cross-product matrices: ``skew(r) @ f == np.cross(r, f)``.
-
-    Args:
-        vectors: (..., 3) vectors.
-
-    Returns:
-        (..., 3, 3) skew-symmetric matrices (the paper's ``R_i``).
-    """
-    r = np.asarray(vectors, dtype=float)
-    out = np.zeros((*r.shape, 3))
-    out[..., 0, 1], out[..., 0, 2] = -r[..., 2], r[..., 1]
-    out[..., 1, 0], out[..., 1, 2] = r[..., 2], -r[..., 0]
-    out[..., 2, 0], out[..., 2, 1] = -r[..., 1], r[..., 0]
-    return out
-
-
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``np.cross(a, b)`` of (..., 3) arrays of the same shape, component by component."""
     out = np.empty(np.broadcast_shapes(a.shape, b.shape))
@@ -60,7 +43,7 @@ def contact_map(foot_positions_world: Any, reference_point_world: Any) -> np.nda
     """The matrix that maps foot forces to their total wrench (the paper's ``A_pqr``).
 
     ``A @ f.ravel() = [sum_i f_i; sum_i (p_i - o) x f_i]``; column block i is
-    ``[I3; skew(p_i - o)]``.
+    ``[I3; R_i]``, ``R_i`` the cross-product matrix of ``p_i - o`` (``R_i @ f == (p_i - o) x f``).
 
     Args:
         foot_positions_world: (k, 3) or (N, k, 3) contact points p_i, m, world frame.
@@ -86,9 +69,14 @@ def contact_map(foot_positions_world: Any, reference_point_world: Any) -> np.nda
     r = p - o[..., None, :]  # (..., k, 3)
     k = r.shape[-2]
     A = np.zeros((*r.shape[:-2], 6, 3 * k))
-    A[..., :3, :] = np.tile(np.eye(3), k)
-    moment_blocks = skew(r)  # (..., k, 3 row, 3 col)
-    A[..., 3:, :] = np.moveaxis(moment_blocks, -3, -2).reshape((*r.shape[:-2], 3, 3 * k))
+    for axis in range(3):
+        A[..., axis, axis::3] = 1.0
+    # column block i of the moment rows: the cross-product matrix of r_i (the paper's R_i),
+    # [[0, -r_z, r_y], [r_z, 0, -r_x], [-r_y, r_x, 0]]
+    x, y, z = r[..., 0], r[..., 1], r[..., 2]
+    A[..., 3, 1::3], A[..., 3, 2::3] = -z, y
+    A[..., 4, 0::3], A[..., 4, 2::3] = z, -x
+    A[..., 5, 0::3], A[..., 5, 1::3] = -y, x
     return A
 
 
@@ -216,11 +204,12 @@ def gram_solve(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``x = A^T (A A^T + reg I)^-1 w`` for every sample, by a Cholesky factorisation.
 
-    The factorisation runs over all samples at once, one entry of the r x r factor at a time
-    (each entry one vector operation over the N samples): for these small matrices (r = 6)
-    that is about four times faster than a stacked ``np.linalg.cholesky``, whose cost is one
-    LAPACK call per sample. Every sample sees the operations of a textbook Cholesky in the
-    textbook order.
+    The factorisation runs over all samples at once, one column of the r x r factor at a time,
+    each step a few vector operations over the N samples (laid out last, contiguous); a
+    stacked ``np.linalg.cholesky`` costs one LAPACK call per sample for these small matrices
+    (r = 6). Every sample sees the operations of a textbook Cholesky in the textbook order
+    (the Gram matrix's entries are einsum's dot products). A sample whose pivot fails goes on
+    with NaN or inf, discarded at the end.
 
     Args:
         A: (N, r, c) finite matrices.
@@ -232,31 +221,37 @@ def gram_solve(
         numerically positive definite or a squared pivot is at most :data:`PIVOT_RTOL` times
         its largest diagonal entry (``x`` is 0 there: solve those samples another way).
     """
-    rows = A.shape[1]
+    n, rows = A.shape[0], A.shape[1]
     a = np.ascontiguousarray(np.swapaxes(A, 0, 1))  # (r, N, c): row i of every sample
-    gram = [[np.einsum("nc,nc->n", a[i], a[j]) for j in range(i + 1)] for i in range(rows)]
+    # the Gram matrix's lower triangle with w^T below it, then its factor with y below it: the
+    # last row of the Cholesky factor of [[A A^T + reg I, w], [w^T, .]] solves L y = w, entry
+    # by entry in the same operations as a forward substitution
+    lower = np.zeros((rows + 1, rows, n))
     for i in range(rows):
-        gram[i][i] += regularization
-    floor = PIVOT_RTOL * np.max([gram[i][i] for i in range(rows)], axis=0)
-    factored = np.ones(A.shape[0], dtype=bool)
-    lower: list[list[np.ndarray]] = [[] for _ in range(rows)]  # lower[i][j], j <= i
-    for j in range(rows):
-        pivot = gram[j][j] - sum((lower[j][c] * lower[j][c] for c in range(j)), np.zeros(1))
-        factored &= (pivot > floor) & (pivot > 0.0)
-        root = np.sqrt(np.where(factored, pivot, 1.0))  # 1 where it failed: finite, discarded
-        lower[j].append(root)
-        for i in range(j + 1, rows):
-            entry = gram[i][j] - sum((lower[i][c] * lower[j][c] for c in range(j)), np.zeros(1))
-            lower[i].append(entry / root)
-    # L y = w, then L^T lam = y
-    y: list[np.ndarray] = []
-    for i in range(rows):
-        y.append((w[:, i] - sum((lower[i][c] * y[c] for c in range(i)), np.zeros(1))) / lower[i][i])
-    for i in range(rows - 1, -1, -1):
-        y[i] = (y[i] - sum((lower[c][i] * y[c] for c in range(i + 1, rows)), np.zeros(1))) / lower[
-            i
-        ][i]
-    x = np.einsum("nrc,nr->nc", A, np.stack(y, axis=1))
+        np.einsum("nc,jnc->jn", a[i], a[: i + 1], out=lower[i, : i + 1])
+    lower[rows] = w.T
+    diagonal = lower[:rows].reshape(rows * rows, n)[:: rows + 1]  # (r, N), a view
+    diagonal += regularization
+    # >= 0 (the diagonal is a sum of squares and reg): a pivot above it is positive
+    floor = PIVOT_RTOL * diagonal.max(axis=0)
+    pivots = np.empty((rows, n))
+    with np.errstate(invalid="ignore", divide="ignore"):  # in the samples that do not factor
+        for j in range(rows):
+            # column j from the diagonal down (y_j last), less the products of the columns before
+            column = lower[j:, j]  # (r + 1 - j, N), a view
+            if j:
+                column -= np.add.reduce(lower[j:, :j] * lower[j, :j], axis=1)
+            pivots[j] = column[0]
+            np.sqrt(column[0], out=column[0])
+            column[1:] /= column[0]
+        # L^T lam = y
+        y = lower[rows]
+        for i in range(rows - 1, -1, -1):
+            if i < rows - 1:
+                y[i] -= np.add.reduce(lower[i + 1 : rows, i] * y[i + 1 :], axis=0)
+            y[i] /= lower[i, i]
+    factored = np.logical_and.reduce(pivots > floor, axis=0)
+    x = np.einsum("nrc,nr->nc", A, y.T)
     x[~factored] = 0.0
     return x, factored
 
