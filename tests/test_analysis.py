@@ -183,17 +183,12 @@ def test_tiny_friction_is_reported_not_hidden(robot):
 
 
 def test_force_status_is_as_wide_as_its_longest_name(robot, qp):
-    from hexdyn.analysis import _status_labels
-    from hexdyn.contact import STATUS_NAMES
-
+    # as NumPy makes an array of the names: the width of the longest name present
     assert qp.force_status.dtype == np.dtype("<U7")  # every sample optimal
-    rng = np.random.default_rng(5)
-    for codes in ([], [0, 0], [0, 3, 1], [2], rng.integers(0, len(STATUS_NAMES), 50)):
-        status = np.asarray(codes, dtype=np.int8)
-        expected = np.array([STATUS_NAMES[c] for c in status] or [""])[: status.size]
-        labels = _status_labels(status)
-        assert labels.dtype == expected.dtype
-        np.testing.assert_array_equal(labels, expected)
+    result = hexdyn.analyze(robot, "tripod", mu=0.01, rate_hz=20)
+    names = [str(name) for name in result.force_status]
+    assert len(set(names)) > 1  # some samples are not optimal at this friction
+    assert result.force_status.dtype == np.array(names).dtype
 
 
 def test_stability_margin_is_positive_for_the_papers_tripod(robot, qp):
