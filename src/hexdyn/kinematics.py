@@ -48,6 +48,7 @@ from hexdyn.errors import (
 )
 from hexdyn.leg_frame import LegFrameMixin
 from hexdyn.model.robot import Leg, Robot
+from hexdyn.model.scratch import pinocchio_data
 from hexdyn.numeric_ik import NumericLeg, numeric_leg
 
 BRANCHES = ("knee_up", "knee_down")
@@ -803,7 +804,7 @@ def pinocchio_foot_jacobian_body(robot: Robot, q: np.ndarray, leg: Leg) -> np.nd
         leg: the leg.
     """
     model = robot.model
-    data = model.createData()
+    data = pinocchio_data(model)
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
     jac = pin.getFrameJacobian(model, data, leg.foot_frame_id, pin.LOCAL_WORLD_ALIGNED)
