@@ -87,19 +87,19 @@ def test_bad_parameters_are_refused_before_building():
 
 
 @pytest.mark.parametrize("trunk_mass", [2.228, 4.0])
-def test_one_sizing_per_candidate_picks_what_suggest_picks(trunk_mass):
-    from hexdyn.sizing import joint_groups, suggest
-    from hexdyn.sweep.evaluate import lightest_passing
+def test_a_rows_actuators_are_the_lightest_that_pass_every_check(trunk_mass):
+    from hexdyn.sizing import catalog, joint_groups, size
+    from hexdyn.sweep.evaluate import Settings, measure
 
     robot = variant_robot({"trunk_mass": trunk_mass})
     result = hexdyn.analyze(robot, "tripod", rate_hz=20.0)
-    fast = lightest_passing(result, joint_groups(robot), 1.5)
-    slow = suggest(result, safety_factor=1.5)
-    assert {j: a.name for j, a in fast.actuators.items()} == {
-        j: a.name for j, a in slow.actuators.items()
-    }
-    assert fast.electrical_energy_J == slow.electrical_energy_J
-    assert fast.cost_of_transport == slow.cost_of_transport
+    row = measure(result, Settings(rate_hz=20.0))
+    # each group's actuator, found here by sizing every catalog record lightest first
+    records = sorted(catalog().values(), key=lambda a: (a.mass_kg, a.name))
+    passed = {a.name: {r.joint for r in size(result, a).joints if r.ok} for a in records}
+    for group, joints in joint_groups(robot).items():
+        lightest = next(a.name for a in records if passed[a.name].issuperset(joints))
+        assert row[f"actuator_{group}"] == lightest, group
 
 
 def test_a_design_no_actuator_carries_says_so_in_its_row():
