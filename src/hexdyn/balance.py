@@ -178,6 +178,5 @@ __all__ = [
     "MAX_ITERATIONS",
     "TOLERANCE_M",
     "SwayBalance",
-    "rnea_base_rows",
     "whole_body_sway",
 ]

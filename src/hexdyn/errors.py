@@ -161,7 +161,6 @@ def message_lines(error: BaseException | str) -> list[str]:
 
 
 __all__ = [
-    "ITEM_INDENT",
     "ConvergenceError",
     "GaitError",
     "HexdynError",

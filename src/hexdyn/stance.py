@@ -619,11 +619,6 @@ def _hip_spacing(robot: Robot) -> float:
 
 
 __all__ = [
-    "HEIGHT_FRACTION",
-    "MIN_CONDITIONING",
-    "PLANNER_JOINTS_PER_LEG",
-    "STEP_FRACTION",
-    "STROKE_FRACTION",
     "check_hips_above_ground",
     "default_plan",
     "hips_below_ground",

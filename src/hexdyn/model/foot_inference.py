@@ -440,13 +440,10 @@ def add_foot_links(root: ET.Element, robot: Robot) -> None:
 
 __all__ = [
     "MAX_MESH_BYTES",
-    "MESH_SUFFIXES",
     "FootPoint",
     "add_foot_frame",
     "add_foot_links",
-    "added_foot_links",
     "foot_frame_name",
     "infer_foot",
-    "link_shapes",
     "resolve_mesh",
 ]

@@ -160,5 +160,4 @@ __all__ = [
     "MIN_TOTAL_MASS_KG",
     "POINT_MASS_GYRATION",
     "implausible_mass_properties",
-    "robot_size_m",
 ]

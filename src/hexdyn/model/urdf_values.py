@@ -255,19 +255,12 @@ def check_joint_numbers(joint: ET.Element, name: str, kind: str, path: Path) -> 
 
 
 __all__ = [
-    "AXIS_JOINT_TYPES",
-    "DYNAMICS_KEYS",
-    "INERTIA_KEYS",
-    "LIMIT_KEYS",
     "MAX_AXIS_NORM",
     "MAX_INERTIA_KG_M2",
     "MAX_LENGTH_M",
     "MAX_MASS_KG",
     "MIN_AXIS_NORM",
     "LinkInertial",
-    "Place",
     "check_joint_numbers",
     "read_inertial",
-    "read_number",
-    "read_vector",
 ]

@@ -556,12 +556,10 @@ def trunk_sway(
 
 
 __all__ = [
-    "BAND_FRACTION",
     "BalancedSway",
     "SwayCorrection",
     "SwayKnots",
     "acceleration_breaks",
-    "held_feet",
     "phase_starts",
     "solve_sway_correction",
     "support_line_moment",

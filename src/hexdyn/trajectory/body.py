@@ -704,7 +704,6 @@ def _check_support_strokes(gait: GaitPattern, stroke: float, travel: np.ndarray)
 __all__ = [
     "PAPER_RAMP_FRACTION",
     "PROFILE_KINDS",
-    "SWAY_TIME_TOLERANCE_S",
     "BodyMotion",
     "BodyProfile",
     "BodyTrajectory",
