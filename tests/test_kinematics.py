@@ -214,6 +214,11 @@ def test_closed_form_kinematics_keep_leading_dimensions(kinematics, rng):
     assert kin.jacobian(q).shape == (4, 5, 3, 3)
     assert kin.jdot_qdot(q, q).shape == (4, 5, 3)
     np.testing.assert_allclose(kin.fk(q)[2, 3], kin.fk(q[2, 3]), rtol=0, atol=0)
+    # one joint velocity for many angles, and many for one angle: broadcast like NumPy
+    qd = rng.uniform(-1.0, 1.0, 3)
+    rows = np.array([kin.jdot_qdot(x, qd) for x in q[0]])
+    np.testing.assert_allclose(kin.jdot_qdot(q[0], qd), rows, rtol=0, atol=1e-15)
+    assert kin.jdot_qdot(q[0, 0], q[1]).shape == (5, 3)
 
 
 def test_all_legs_at_once_equal_each_leg(robot, kinematics, rng):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 import pinocchio as pin
 
@@ -42,3 +44,14 @@ def test_data_is_remade_when_frames_are_added():
     after = pinocchio_data(model)
     assert len(after.oMf) == model.nframes == len(before.oMf) + 1
     pin.framesForwardKinematics(model, after, pin.neutral(model))  # sized for every frame
+
+
+def test_each_thread_has_its_own_data():
+    model = hexdyn.load_robot().model
+    mine = pinocchio_data(model)
+    seen = []
+    worker = threading.Thread(target=lambda: seen.append(pinocchio_data(model)))
+    worker.start()
+    worker.join()
+    assert seen and seen[0] is not mine
+    assert pinocchio_data(model) is mine

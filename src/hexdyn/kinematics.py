@@ -323,7 +323,7 @@ def _closed_jdot_qdot(params: tuple, trig: _Trig, qd: np.ndarray) -> np.ndarray:
     ydd = -a2 * s2 * w2sq - a3 * s23 * w23sq
     b0 = xdd - 2.0 * ca * w1 * yd - w1sq * r
     b1 = ca * ydd + 2.0 * w1 * xd - w1sq * ca * y
-    out = np.empty(qd.shape)
+    out = np.empty((*np.broadcast_shapes(np.shape(c1), np.shape(w1)), 3))  # q and qd broadcast
     out[..., 0] = c1 * b0 - s1 * b1
     out[..., 1] = s1 * b0 + c1 * b1
     out[..., 2] = sa * ydd

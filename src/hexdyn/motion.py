@@ -65,7 +65,7 @@ from hexdyn.trajectory.polynomial import (
     quintic_coefficients,
 )
 from hexdyn.trajectory.swing import (
-    MIN_JERK_PEAK_RATIO,
+    cartesian_middle_velocities,
     swing_middle_joint_velocities,
     swing_middle_points,
 )
@@ -1262,9 +1262,7 @@ def _cartesian_swings(
     body, frames = posed_body
     joints_q, joints_v, joints_a, feet = out
     up = legs.up[ph.lift_leg]
-    stroke = ends.p1 - ends.p0
-    stroke_h = stroke - np.sum(stroke * up, axis=-1)[:, None] * up
-    v_mid = MIN_JERK_PEAK_RATIO * stroke_h / swing_time
+    v_mid = cartesian_middle_velocities(ends.p1 - ends.p0, up, swing_time)
     conditions = np.stack([ends.p0, ends.v0, p_mid, v_mid, ends.p1, ends.v1], axis=-1)
     coeffs = quintic_coefficients(0.0, t_mid, swing_time, conditions)
     tau = np.clip(t[ph.swg_sample] - ph.lifts[ph.swing_of], 0.0, swing_time)

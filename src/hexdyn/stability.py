@@ -436,5 +436,4 @@ __all__ = [
     "stability_over_time",
     "support_margins",
     "support_polygons",
-    "support_sets",
 ]

@@ -6,6 +6,7 @@ the maker does not give is None; the sizing then leaves out what needs it and sa
 
 from __future__ import annotations
 
+import functools
 import math
 import sys
 from collections.abc import Mapping
@@ -228,7 +229,19 @@ def catalog(path: str | Path | None = None) -> dict[str, Actuator]:
             one, or a value that is not a finite number > 0 (the message names the record and
             the field); two records share a name.
     """
-    file = Path(path) if path is not None else default_catalog_path()
+    if path is None:
+        return dict(_shipped_catalog())
+    return _read_catalog(Path(path))
+
+
+@functools.lru_cache(maxsize=1)
+def _shipped_catalog() -> dict[str, Actuator]:
+    """The shipped catalog, read once (package data; a sweep sizes every design with it)."""
+    return _read_catalog(default_catalog_path())
+
+
+def _read_catalog(file: Path) -> dict[str, Actuator]:
+    """The actuators of the catalog file ``file`` (see :func:`catalog`)."""
     try:
         text = file.read_text(encoding="utf-8")
     except OSError as exc:

@@ -95,7 +95,7 @@ def suggest(
     chosen: dict[str, Actuator] = {}
     fallbacks: list[str] = []
     passes: dict[str, set[str]] = {}  # actuator name -> the joints it passes
-    peak = np.max(np.abs(result.tau), axis=0, initial=0.0)  # (n_joints,) N·m
+    peak_Nm = np.max(np.abs(result.tau), axis=0, initial=0.0)  # (n_joints,) N·m
     names = list(result.joint_names)
 
     def passes_group(candidate: Actuator, joints: list[str]) -> bool:
@@ -103,7 +103,7 @@ def suggest(
         # checks depend on its own actuator only); an actuator without reflected inertia, whose
         # torques are the analysis's, stalling below safety x peak |tau| fails unsized
         plain = candidate.rotor_inertia_kgm2 is None or candidate.gear_ratio is None
-        need = safety_factor * max(float(peak[names.index(j)]) for j in joints)
+        need = safety_factor * max(float(peak_Nm[names.index(j)]) for j in joints)
         if plain and candidate.stall_torque_Nm < need:
             return False
         if candidate.name not in passes:

@@ -349,6 +349,23 @@ def _check_duration_and_times(
     return duration, np.clip(tau, 0.0, duration)
 
 
+def cartesian_middle_velocities(
+    stroke_leg: np.ndarray, up_leg: np.ndarray, duration_s: float
+) -> np.ndarray:
+    """The foot velocity at the middle of Cartesian swings, (..., 3) m/s, leg frame.
+
+    Along the horizontal part of the stroke (the stroke less its component along ``up_leg``)
+    at ``1.875 * stroke / duration_s``, the peak speed of a minimum-jerk stroke.
+
+    Args:
+        stroke_leg: (..., 3) touchdown minus lift-off foot position, m.
+        up_leg: (..., 3) the leg's unit up axis.
+        duration_s: the swing time, s.
+    """
+    along_up = np.sum(stroke_leg * up_leg, axis=-1)[..., None]
+    return MIN_JERK_PEAK_RATIO * (stroke_leg - along_up * up_leg) / duration_s
+
+
 def plan_swing(
     kin: LegKinematics,
     p_lift_leg: Sequence[float] | np.ndarray,
@@ -439,8 +456,7 @@ def plan_swing(
         v0 = np.zeros(3) if v_lift_leg is None else point3("v_lift_leg", v_lift_leg)
         v1 = np.zeros(3) if v_touch_leg is None else point3("v_touch_leg", v_touch_leg)
         if v_middle_leg is None:
-            stroke = p1 - p0
-            v_mid = MIN_JERK_PEAK_RATIO * (stroke - np.dot(stroke, up) * up) / duration
+            v_mid = cartesian_middle_velocities(p1 - p0, up, duration)
         else:
             v_mid = point3("v_middle_leg", v_middle_leg)
         coeffs = quintic_through(0.0, p0, v0, t_mid, p_mid, v_mid, duration, p1, v1)
@@ -468,6 +484,7 @@ __all__ = [
     "SWING_SPACES",
     "SwingParams",
     "SwingTrajectory",
+    "cartesian_middle_velocities",
     "plan_swing",
     "swing_middle_point",
 ]
