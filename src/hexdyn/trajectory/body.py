@@ -433,7 +433,9 @@ def _ramp_time(stroke: float, period: float, peak: float, kind: str) -> float:
             why = "is too high: the ramps would overlap (a triangle needs only 2 stroke / T_p)"
         raise TrajectoryError(
             f"{kind} profile: peak speed {peak:g} m/s {why}; a stroke of {stroke:g} m in a "
-            f"phase of {period:g} s needs a peak speed in ({low:.6g}, {high:.6g}] m/s"
+            f"phase of {period:g} s needs a peak speed in ({low:.6g}, {high:.6g}] m/s; give "
+            "one in that range, or peak_speed_mps=None for ramps of the paper's share of each "
+            "phase (1/6), whatever the cycle time and stroke"
         )
     return min(period - stroke / peak, 0.5 * period)
 
