@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import io
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -61,6 +62,47 @@ def pareto_mask(values: np.ndarray, minimize: Sequence[bool]) -> np.ndarray:
     return ~dominated
 
 
+def draw_front(
+    ax: Any,
+    points: np.ndarray,
+    mask: np.ndarray,
+    *,
+    x_name: str,
+    y_name: str,
+    labels: Sequence[str] | None = None,
+) -> None:
+    """Draw designs (grey) and their Pareto front (red, joined in x order) on a Matplotlib axes.
+
+    Args:
+        ax: the axes.
+        points: (n, 2) the designs' two objectives.
+        mask: (n,) bool, the front (:func:`pareto_mask`).
+        x_name: axis label of the first objective (its unit in it).
+        y_name: axis label of the second.
+        labels: each design's name (n,); the front's first 30 are written beside them.
+    """
+    ax.scatter(points[~mask, 0], points[~mask, 1], s=12, color="0.6", label="designs")
+    front = points[mask]
+    order = np.argsort(front[:, 0], kind="stable")
+    ax.plot(
+        front[order, 0],
+        front[order, 1],
+        "o-",
+        color="tab:red",
+        markersize=5,
+        label=f"Pareto front ({int(mask.sum())})",
+    )
+    if labels is not None:
+        for i in np.flatnonzero(mask)[:30]:
+            ax.annotate(
+                str(labels[i]), points[i], fontsize=7, xytext=(3, 3), textcoords="offset points"
+            )
+    ax.set_xlabel(x_name)
+    ax.set_ylabel(y_name)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+
+
 def pareto_png(
     x: np.ndarray,
     y: np.ndarray,
@@ -91,26 +133,8 @@ def pareto_png(
     mask = pareto_mask(points, minimize)
     fig = Figure(figsize=(6.0, 4.2))
     ax = fig.add_subplot(1, 1, 1)
-    ax.scatter(points[~mask, 0], points[~mask, 1], s=12, color="0.6", label="designs")
-    front = points[mask]
-    order = np.argsort(front[:, 0])
-    ax.plot(
-        front[order, 0],
-        front[order, 1],
-        "o-",
-        color="tab:red",
-        markersize=5,
-        label=f"Pareto front ({int(mask.sum())})",
-    )
-    for i in np.flatnonzero(mask)[:30]:
-        ax.annotate(
-            str(labels[i]), points[i], fontsize=7, xytext=(3, 3), textcoords="offset points"
-        )
-    ax.set_xlabel(x_name)
-    ax.set_ylabel(y_name)
+    draw_front(ax, points, mask, x_name=x_name, y_name=y_name, labels=labels)
     ax.set_title(title or f"{y_name} against {x_name}")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
     fig.tight_layout()
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=100)

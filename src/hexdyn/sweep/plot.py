@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from hexdyn.report.pareto import draw_front
 from hexdyn.report.pareto import pareto_mask as front_of
 
 
@@ -56,14 +57,8 @@ def write_pareto_figure(rows: Any, path: Path) -> Path:
         strict=False,
     ):
         front = pareto_mask(mass, values)
-        ax.scatter(mass[~front], values[~front], s=12, color="0.6", label="designs")
-        order = np.argsort(mass[front], kind="stable")
-        ax.plot(mass[front][order], values[front][order], "o-", color="tab:red", ms=5,
-                label="Pareto front")
-        ax.set_xlabel("total mass (kg)")
-        ax.set_ylabel(label)
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize=8)
+        draw_front(ax, np.column_stack([mass, values]), front, x_name="total mass (kg)",
+                   y_name=label)
     title = f"{len(ok)} designs analysed"
     if failed:
         title += f", {failed} without results"
