@@ -303,3 +303,20 @@ def test_legs_without_closed_form_go_leg_by_leg_with_their_own_errors(rng):
     points = np.array([nominal, [0.0, 0.0, -5.0]])
     with pytest.raises(UnreachableTarget, match=r"leg 2 .* at t = 7\.0000 s"):
         legs.ik(points, np.array([0, 1]), time_s=np.array([6.0, 7.0]))
+
+
+def test_reachable_says_where_ik_succeeds(kinematics, rng):
+    from hexdyn.errors import HexdynError
+
+    kin = kinematics[0]
+    targets = kin.fk(random_in_limits(kin, rng, 40)) * rng.uniform(0.6, 1.6, (40, 1))
+    expected = []
+    for target in targets:
+        try:
+            kin.ik(target)
+        except HexdynError:
+            expected.append(False)
+        else:
+            expected.append(True)
+    assert 0 < sum(expected) < len(expected)  # some in reach, some not
+    np.testing.assert_array_equal(kin.reachable(targets), expected)

@@ -198,6 +198,18 @@ class DHLeg(LegFrameMixin):
         """Inverse kinematics of body-frame targets (..., 3); see :meth:`ik`."""
         return self.ik(self.body_to_leg(_as_points(p_body, "p_body")), branch, **kwargs)  # type: ignore[arg-type]
 
+    def reachable(self, p_leg: np.ndarray, *, check_limits: bool = True) -> np.ndarray:
+        """(...,) whether each leg-frame target (..., 3) is reachable (within the limits).
+
+        On the paper's knee-up branch, as :meth:`ik` solves it.
+        """
+        p = _as_points(p_leg, "p_leg")
+        q, bad, _ = _closed_ik(self._params, self._sign, p, "knee_up")
+        if check_limits:
+            inside = (q >= self.lower_rad - 1e-12) & (q <= self.upper_rad + 1e-12)
+            bad = bad | ~np.all(inside, axis=-1)
+        return ~bad
+
     def check_limits(self, q: np.ndarray, *, time_s: np.ndarray | None = None) -> None:
         """Raise :class:`JointLimitError` for the first angle outside its joint's limits."""
         q = np.asarray(q, dtype=float)

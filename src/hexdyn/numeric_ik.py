@@ -455,6 +455,10 @@ class NumericLeg(LegFrameMixin):
             stationary=~converged & (gradient < 1e-5),
         )
 
+    def reachable(self, p_leg: np.ndarray, *, check_limits: bool = True) -> np.ndarray:
+        """(M,) whether each leg-frame target (M, 3) is reached within ``tol_m`` (:meth:`solve`)."""
+        return np.asarray(self.solve(p_leg, check_limits=check_limits).converged)
+
     def ik(
         self,
         p_leg: np.ndarray,

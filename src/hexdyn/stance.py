@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hexdyn._checks import require_robot
-from hexdyn.errors import HexdynError, ModelError, ParameterError
+from hexdyn.errors import ModelError, ParameterError
 from hexdyn.model.robot import Robot
 from hexdyn.plan import GaitPlan
 from hexdyn.trajectory import SwingParams
@@ -305,21 +305,7 @@ def nominal_feet_body(robot: Robot, plan: GaitPlan) -> np.ndarray:
 # --------------------------------------------------------------------------- reachability
 def _reachable(kin: LegKinematics, targets_leg: np.ndarray) -> np.ndarray:
     """(k,) whether each leg-frame target is reachable within the joint limits."""
-    from hexdyn.leg_ik import ParallelPairLeg
-    from hexdyn.numeric_ik import NumericLeg
-
-    if isinstance(kin, ParallelPairLeg):
-        return kin.reachable(targets_leg)
-    if isinstance(kin, NumericLeg):
-        return np.asarray(kin.solve(targets_leg).converged)
-    out = np.zeros(len(targets_leg), dtype=bool)
-    for k, target in enumerate(targets_leg):
-        try:
-            kin.ik(target)
-        except HexdynError:
-            continue
-        out[k] = True
-    return out
+    return np.asarray(kin.reachable(targets_leg))
 
 
 def _conditioning(kin: LegKinematics, targets_leg: np.ndarray) -> float:
