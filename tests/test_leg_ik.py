@@ -1,4 +1,4 @@
-"""Closed-form IK of 3R legs whose last two joint axes are parallel (hexdyn.leg_ik).
+"""Closed-form IK of 3R legs whose last two joint axes are parallel (hexdyn.kinematics.pair).
 
 Checked against the leg's own forward kinematics (IK then FK), against the damped least squares
 of the same chain (NumericLeg), and the closed form alone (no Newton polish) against FK.
@@ -15,10 +15,10 @@ import pytest
 import hexdyn
 from hexdyn.errors import UnreachableTarget
 from hexdyn.kinematics import DHLeg, leg_kinematics
-from hexdyn.leg_ik import ParallelPairLeg, closed_form_ik, pair_geometry
+from hexdyn.kinematics.numeric import NumericLeg, numeric_leg
+from hexdyn.kinematics.pair import ParallelPairLeg, closed_form_ik, pair_geometry
 from hexdyn.model.examples import example_robot_urdf
 from hexdyn.model.params import design_paths
-from hexdyn.numeric_ik import NumericLeg, numeric_leg
 from hexdyn.stance import deepest_reach, stance_feet_body
 from hobby_hexapod import write_hobby_hexapod
 from references import full_configuration

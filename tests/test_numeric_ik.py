@@ -15,8 +15,8 @@ from hexdyn.kinematics import (
     numeric_leg,
     pinocchio_foot_jacobian_body,
 )
+from hexdyn.kinematics.numeric import IKConvergenceError
 from hexdyn.model import design_paths, example_robot_urdf
-from hexdyn.numeric_ik import IKConvergenceError
 from references import central_difference_jacobian, full_configuration
 from robot_factory import FOUR_DOF, TELESCOPIC, TWO_DOF, quadruped, write
 

@@ -264,7 +264,7 @@ def _alike_key(kin: LegKinematics, targets_leg: np.ndarray) -> bytes | None:
     The chain, joint limits, seed and the targets themselves; None for a leg without a chain
     (a DH leg: the paper's legs never take the workspace stance).
     """
-    from hexdyn.numeric_ik import NumericLeg
+    from hexdyn.kinematics.numeric import NumericLeg
 
     if not isinstance(kin, NumericLeg):
         return None
@@ -382,10 +382,10 @@ def deepest_reach(robot: Robot, kins: tuple[LegKinematics, ...]) -> np.ndarray:
 
     The foot is sent to a point far below its stance; the least-squares IK stops at the
     reachable point nearest to it (within the joint limits), whose depth is taken (in closed
-    form for a :class:`~hexdyn.leg_ik.ParallelPairLeg`). A DH leg is scanned instead.
+    form for a :class:`~hexdyn.kinematics.pair.ParallelPairLeg`). A DH leg is scanned instead.
     """
-    from hexdyn.leg_ik import ParallelPairLeg
-    from hexdyn.numeric_ik import NumericLeg
+    from hexdyn.kinematics.numeric import NumericLeg
+    from hexdyn.kinematics.pair import ParallelPairLeg
 
     stance = stance_feet_body(robot)
     out = np.zeros(len(kins))

@@ -1,14 +1,19 @@
 """Leg kinematics: DH forward kinematics, closed-form inverse kinematics, foot Jacobians.
 
+Every leg model of hexdyn lives in this package: the paper's DH leg and its closed forms, and
+:class:`LegSet` / :class:`LegPoses` over several legs, here; the closed-form IK of 3R legs whose
+last two axes are parallel in :mod:`hexdyn.kinematics.pair`; Pinocchio's forward kinematics and
+Jacobians with a damped least-squares IK for any other chain in :mod:`hexdyn.kinematics.numeric`;
+the leg frame's conversions in :mod:`hexdyn.kinematics.frame`.
+
 Everything is vectorised over samples (leading dimensions). :func:`leg_kinematics` gives each
 leg of a robot a :class:`DHLeg` (closed forms) where the leg is a 3R leg of the paper's DH
-pattern, a :class:`~hexdyn.leg_ik.ParallelPairLeg` (closed-form IK) where its last two joint
-axes are parallel, and a :class:`~hexdyn.numeric_ik.NumericLeg` (forward kinematics and
-Jacobians, damped least-squares IK) otherwise; :class:`LegSet` evaluates points of several legs
-in one call. Both leg kinds have
-the same interface (``ik``, ``fk``, ``fk_body``, ``jacobian``, ``jdot_qdot``, ``body_to_leg``,
-``leg_to_body``, ``leg``, ``lower_rad``, ``upper_rad``, ``hip_position_body``,
-``hip_rotation_body``).
+pattern, a :class:`~hexdyn.kinematics.pair.ParallelPairLeg` (closed-form IK) where its last two
+joint axes are parallel, and a :class:`~hexdyn.kinematics.numeric.NumericLeg` (forward
+kinematics and Jacobians, damped least-squares IK) otherwise; :class:`LegSet` evaluates points
+of several legs in one call. Every leg kind has the same interface (``ik``, ``fk``,
+``fk_body``, ``jacobian``, ``jdot_qdot``, ``reachable``, ``body_to_leg``, ``leg_to_body``,
+``leg``, ``lower_rad``, ``upper_rad``, ``hip_position_body``, ``hip_rotation_body``).
 
 Frames: the *leg frame* {0} sits at the hip (the first joint), with the orientation of that
 joint's frame in the body frame (parallel to the body for the paper's hexapod). The *body
@@ -46,10 +51,10 @@ from hexdyn.errors import (
     TrajectoryError,
     UnreachableTarget,
 )
-from hexdyn.leg_frame import LegFrameMixin
+from hexdyn.kinematics.frame import LegFrameMixin
+from hexdyn.kinematics.numeric import NumericLeg, numeric_leg
 from hexdyn.model.robot import Leg, Robot
 from hexdyn.model.scratch import pinocchio_data
-from hexdyn.numeric_ik import NumericLeg, numeric_leg
 
 BRANCHES = ("knee_up", "knee_down")
 _TOL = 1e-9
@@ -384,7 +389,7 @@ def dh_leg(robot: Robot, leg: Leg) -> DHLeg | None:
     """A leg's DH parameters read from its Pinocchio model, or None.
 
     None unless the leg is a 3R leg of the paper's closed-form pattern (other legs get a
-    :class:`~hexdyn.numeric_ik.NumericLeg`).
+    :class:`~hexdyn.kinematics.numeric.NumericLeg`).
     """
     model = robot.model
     if leg.n_joints != 3:
@@ -436,9 +441,9 @@ def leg_kinematics(robot: Robot) -> tuple[LegKinematics, ...]:
 
     Returns:
         Per leg, a :class:`DHLeg` where the leg is a 3R chain of the paper's closed-form DH
-        pattern; else a :class:`~hexdyn.leg_ik.ParallelPairLeg` (closed-form IK) where it is a
-        3R chain whose last two joint axes are parallel (coxa-femur-tibia legs with offsets,
-        mammal-like sagittal legs); else a :class:`~hexdyn.numeric_ik.NumericLeg`.
+        pattern; else a :class:`~hexdyn.kinematics.pair.ParallelPairLeg` (closed-form IK) where
+        it is a 3R chain whose last two joint axes are parallel (coxa-femur-tibia legs with offsets,
+        mammal-like sagittal legs); else a :class:`~hexdyn.kinematics.numeric.NumericLeg`.
 
     Raises:
         ModelError: a leg's joint is neither revolute nor prismatic.
@@ -448,7 +453,7 @@ def leg_kinematics(robot: Robot) -> tuple[LegKinematics, ...]:
 
 
 def _read_leg_kinematics(robot: Robot) -> tuple[LegKinematics, ...]:
-    from hexdyn.leg_ik import parallel_pair_leg
+    from hexdyn.kinematics.pair import parallel_pair_leg
 
     out: list[LegKinematics] = []
     for leg in robot.legs:

@@ -47,7 +47,7 @@ from hexdyn.errors import (
     ModelError,
     UnreachableTarget,
 )
-from hexdyn.leg_frame import LegFrameMixin
+from hexdyn.kinematics.frame import LegFrameMixin
 from hexdyn.model.robot import Leg, Robot
 from hexdyn.model.urdf_tree import UNBOUNDED_LIMIT
 

@@ -25,8 +25,9 @@ Of the four solutions the one on the seed's side is taken: joint 1 nearest the s
 bent to the seed's side; each angle is moved by whole turns to the seed's neighbourhood. Two
 Newton steps on the chain's forward kinematics polish the result below 1e-12 m. Targets the
 closed form cannot serve (out of reach within the joint limits on the seed's branch, or on the
-coxa axis) fall back to the damped least squares of :class:`~hexdyn.numeric_ik.NumericLeg`, so
-a :class:`ParallelPairLeg` solves and reports exactly what the numeric leg does, only faster.
+coxa axis) fall back to the damped least squares of
+:class:`~hexdyn.kinematics.numeric.NumericLeg`, so a :class:`ParallelPairLeg` solves and reports
+exactly what the numeric leg does, only faster.
 """
 
 from __future__ import annotations
@@ -36,8 +37,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hexdyn.errors import ModelError
+from hexdyn.kinematics.numeric import IKSolution, LegChain, NumericLeg, _leg_joint_limits
 from hexdyn.model.robot import Leg, Robot
-from hexdyn.numeric_ik import IKSolution, LegChain, NumericLeg, _leg_joint_limits
 
 #: Largest angle between the axes of joints 2 and 3 that counts as parallel, rad.
 PARALLEL_TOLERANCE_RAD = 1e-9
@@ -161,10 +162,10 @@ class ParallelPairLeg(NumericLeg):
     """A 3R leg whose last two joint axes are parallel: closed-form IK, numeric fallback.
 
     Everything but the IK (forward kinematics, Jacobians, ``J' qd``, frames, seeds, branches,
-    error messages) is that of :class:`~hexdyn.numeric_ik.NumericLeg`; :meth:`solve` is the
+    error messages) is that of :class:`~hexdyn.kinematics.numeric.NumericLeg`; :meth:`solve` is the
     closed form of the module docstring with two Newton steps, and the damped least squares
     only for the targets the closed form does not solve (closed-form rows of its
-    :class:`~hexdyn.numeric_ik.IKSolution` report 0 iterations).
+    :class:`~hexdyn.kinematics.numeric.IKSolution` report 0 iterations).
     """
 
     geometry: PairGeometry | None = field(default=None, repr=False)
@@ -240,8 +241,8 @@ class ParallelPairLeg(NumericLeg):
     def _solve_flat(self, targets: np.ndarray, seeds: np.ndarray, check_limits: bool) -> IKSolution:
         """The closed form of (M, 3) targets, m, from (M, 3) seeds, rad; the least squares after.
 
-        The damped least squares of :class:`~hexdyn.numeric_ik.NumericLeg` solves the rows the
-        closed form leaves unsolved; closed-form rows report 0 iterations.
+        The damped least squares of :class:`~hexdyn.kinematics.numeric.NumericLeg` solves the
+        rows the closed form leaves unsolved; closed-form rows report 0 iterations.
         """
         if self.geometry is None:
             return super()._solve_flat(targets, seeds, check_limits)
