@@ -33,6 +33,7 @@ import pinocchio as pin
 
 from hexdyn.kinematics import DHLeg, LegSet, leg_kinematics
 from hexdyn.model.robot import Robot
+from hexdyn.rotations import quaternion_matrices
 
 _PLACEMENT_TOL = 1e-12
 
@@ -144,25 +145,6 @@ def _read_foot_plan(robot: Robot) -> FootPlan:
     )
 
 
-def base_rotations(quaternions: np.ndarray) -> np.ndarray:
-    """Rotation matrices (N, 3, 3) of base quaternions (N, 4) in (x, y, z, w) order.
-
-    The formula of Eigen's ``Quaternion::toRotationMatrix``, which Pinocchio's free-flyer joint
-    applies to the configuration as given (unnormalised), so the result matches its placements
-    to rounding for quaternions of norm 1 within the accepted tolerance.
-    """
-    x, y, z, w = (quaternions[:, i] for i in range(4))
-    tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
-    twx, twy, twz = tx * w, ty * w, tz * w
-    txx, txy, txz = tx * x, ty * x, tz * x
-    tyy, tyz, tzz = ty * y, tz * y, tz * z
-    out = np.empty((len(quaternions), 3, 3))
-    out[:, 0, 0], out[:, 0, 1], out[:, 0, 2] = 1.0 - (tyy + tzz), txy - twz, txz + twy
-    out[:, 1, 0], out[:, 1, 1], out[:, 1, 2] = txy + twz, 1.0 - (txx + tzz), tyz - twx
-    out[:, 2, 0], out[:, 2, 1], out[:, 2, 2] = txz - twy, tyz + twx, 1.0 - (txx + tyy)
-    return out
-
-
 def feet_from_pinocchio(plan: FootPlan, n_samples: int) -> tuple[tuple[int, int], ...]:
     """(leg index, foot frame id) of the feet Pinocchio places in a batch of ``n_samples``.
 
@@ -203,7 +185,7 @@ def closed_form_feet(
         positions[:, plan.closed_legs] = p_body
         flat[:, plan.scatter.reshape(-1)] = jac_body.reshape(n, -1)
         return
-    rotation = base_rotations(q[:, 3:7])  # (N, 3, 3), world from body
+    rotation = quaternion_matrices(q[:, 3:7])  # (N, 3, 3), world from body
     # the body-frame columns (v_lin, omega, joints) of every foot, its rows first, so that one
     # (3, 3) @ (3, n_closed * 9) product a sample turns them to world axes: (N, 3, n_closed, 9)
     body = np.zeros((n, 3, n_closed, 9))

@@ -40,6 +40,7 @@ from hexdyn.errors import ModelError
 from hexdyn.model.foot_inference import add_foot_links
 from hexdyn.model.robot import Robot
 from hexdyn.payload import Payload
+from hexdyn.rotations import quaternion_matrices, wxyz_from_xyzw, xyzw_from_wxyz
 
 #: Effort limits at least this large (N·m or N) are read as "no limit" (URDFs write 1000).
 UNBOUNDED_EFFORT = 999.0
@@ -199,8 +200,8 @@ def _body_inertia(body: Any) -> np.ndarray:
     if np.isfinite(full).all() and body.explicitinertial and np.any(full != 0.0):
         xx, yy, zz, xy, xz, yz = full
         return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
-    w, x, y, z = np.asarray(body.iquat, dtype=float)
-    rotation = _rotation_xyzw(np.array([x, y, z, w]))
+    quat = xyzw_from_wxyz(body.iquat)
+    rotation = quaternion_matrices(quat / np.linalg.norm(quat))
     return rotation @ np.diag(np.asarray(body.inertia, dtype=float)) @ rotation.T
 
 
@@ -238,18 +239,6 @@ def add_payload(body: Any, payload: Payload) -> None:
     body.explicitinertial = True
 
 
-def _rotation_xyzw(quat_xyzw: np.ndarray) -> np.ndarray:
-    """(3, 3) rotation matrix of a unit quaternion ``x y z w``."""
-    x, y, z, w = np.asarray(quat_xyzw, dtype=float) / np.linalg.norm(quat_xyzw)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
 def to_mujoco_state(
     mj: MujocoRobot, robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
@@ -266,11 +255,11 @@ def to_mujoco_state(
         ``(qpos, qvel, qacc)``; qacc is None when ``a`` is.
     """
     model = mj.model
-    rotation = _rotation_xyzw(q[3:7])
+    quat = np.asarray(q[3:7], dtype=float)
+    rotation = quaternion_matrices(quat / np.linalg.norm(quat))
     qpos = np.zeros(model.nq)
     qpos[:3] = q[:3]
-    qpos[3] = q[6]
-    qpos[4:7] = q[3:6]
+    qpos[3:7] = wxyz_from_xyzw(quat)
     qpos[mj.qpos_joints] = q[robot.idx_q_joints]
     linear_body, angular_body = v[:3], v[3:6]
     qvel = np.zeros(model.nv)
@@ -301,8 +290,7 @@ def from_mujoco_configuration(mj: MujocoRobot, robot: Robot, qpos: np.ndarray) -
     qpos = np.asarray(qpos, dtype=float)
     q = np.zeros((*qpos.shape[:-1], robot.model.nq))
     q[..., :3] = qpos[..., :3]
-    q[..., 3:6] = qpos[..., 4:7]
-    q[..., 6] = qpos[..., 3]
+    q[..., 3:7] = xyzw_from_wxyz(qpos[..., 3:7])
     q[..., robot.idx_q_joints] = qpos[..., mj.qpos_joints]
     return q
 

@@ -20,6 +20,7 @@ import pinocchio as pin
 from hexdyn._checks import nonnegative_float
 from hexdyn.errors import InputError
 from hexdyn.model.robot import Robot
+from hexdyn.rotations import rotate_vectors
 
 if TYPE_CHECKING:  # the plan checks its payload with this module
     from hexdyn.plan import GaitPlan
@@ -164,15 +165,6 @@ def payload_centre_shift_m(robot_mass_kg: float, payload: Payload) -> np.ndarray
     return payload.mass_kg * np.asarray(payload.com_body_m) / total
 
 
-def _rotate(quaternions_xyzw: np.ndarray, vectors: np.ndarray) -> np.ndarray:
-    """``R r`` of unit quaternions (N, 4) and body-frame vectors (3,) or (N, 3): (N, 3)."""
-    x, y, z, w = np.moveaxis(np.asarray(quaternions_xyzw, dtype=float), -1, 0)
-    # R r for unit quaternions: r + 2 w (u x r) + 2 u x (u x r), u the vector part
-    vec = np.stack([x, y, z], axis=-1)
-    cross1 = np.cross(vec, vectors)
-    return vectors + 2.0 * w[:, None] * cross1 + 2.0 * np.cross(vec, cross1)
-
-
 def payload_offset_world(
     plan: GaitPlan,
     total_mass_kg: float,
@@ -213,12 +205,12 @@ def body_point_world(
     """
     shift = np.asarray(point_body, dtype=float)
     quaternions = np.asarray(quaternions_xyzw, dtype=float)
-    offset = _rotate(quaternions, shift)
+    offset = rotate_vectors(quaternions, shift)
     n = quaternions.shape[0]
     w = np.zeros((n, 3)) if angular_velocity_body is None else angular_velocity_body
     wd = np.zeros((n, 3)) if angular_acceleration_body is None else angular_acceleration_body
     extra = np.cross(wd, shift) + np.cross(w, np.cross(w, shift))
-    return offset, _rotate(quaternions, extra)
+    return offset, rotate_vectors(quaternions, extra)
 
 
 def parse_payload(text: str) -> tuple[float, tuple[float, float, float]]:

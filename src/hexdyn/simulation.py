@@ -18,7 +18,6 @@ import numpy as np
 
 from hexdyn.contact.least_squares import contact_map
 from hexdyn.errors import ModelError, ParameterError
-from hexdyn.foot_kinematics import base_rotations
 from hexdyn.mujoco_model import (
     MujocoRobot,
     build_mujoco_robot,
@@ -28,6 +27,7 @@ from hexdyn.mujoco_model import (
 )
 from hexdyn.payload import Payload
 from hexdyn.result import GaitAnalysis
+from hexdyn.rotations import quaternion_matrices
 
 #: Radius of the contact sphere of a foot whose URDF has no sphere at the foot point, m.
 DEFAULT_FOOT_RADIUS_M = 0.01
@@ -310,7 +310,7 @@ def _yaw(quat_xyzw: np.ndarray) -> np.ndarray:
 
 def _tilt(quat_xyzw: np.ndarray, normal: np.ndarray) -> np.ndarray:
     """(N,) angle between the trunk's z axis and the unit ``normal``, rad."""
-    z_axis = base_rotations(quat_xyzw)[:, :, 2]
+    z_axis = quaternion_matrices(quat_xyzw)[:, :, 2]
     return np.arccos(np.clip(z_axis @ normal, -1.0, 1.0))
 
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from hexdyn.errors import InputError
-from hexdyn.foot_kinematics import base_rotations
+from hexdyn.rotations import quaternion_matrices
 from hexdyn.stability import SupportPolygons, support_margins
 from hexdyn.trajectory.balance import zmp_on_ground
 
@@ -36,7 +36,7 @@ def base_wrench_world(q: np.ndarray, base_rows: np.ndarray) -> tuple[np.ndarray,
     Returns:
         ``(force (N, 3) N, moment (N, 3) N·m)``, world frame, the moment about the base origin.
     """
-    rotation = base_rotations(np.asarray(q, dtype=float)[:, 3:7])
+    rotation = quaternion_matrices(np.asarray(q, dtype=float)[:, 3:7])
     rows = np.asarray(base_rows, dtype=float)
     force = np.einsum("nij,nj->ni", rotation, rows[:, :3])
     moment = np.einsum("nij,nj->ni", rotation, rows[:, 3:6])
