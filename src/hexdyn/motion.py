@@ -33,6 +33,7 @@ from hexdyn.gait import PHASE_TOLERANCE, GaitPattern, default_gait_name, gait_by
 from hexdyn.kinematics import LegKinematics, LegSet, apply_rows, leg_kinematics, leg_set
 from hexdyn.model.robot import Robot
 from hexdyn.plan import GaitPlan
+from hexdyn.rotations import quaternion_product, zyx_rotations
 from hexdyn.stance import (
     check_hips_above_ground,
     default_plan,
@@ -51,14 +52,7 @@ from hexdyn.trajectory import (
 from hexdyn.trajectory._legs import leg_axes, mirror_sign
 from hexdyn.trajectory.balance import trunk_sway
 from hexdyn.trajectory.body import BodyProfile, DiagonalSway
-from hexdyn.trajectory.path import (
-    BodyFrames,
-    PosedPath,
-    Posture,
-    quaternion_product,
-    turn_reach_radius_m,
-    zyx_rotations,
-)
+from hexdyn.trajectory.path import BodyFrames, PosedPath, Posture, turn_reach_radius_m
 from hexdyn.trajectory.polynomial import (
     PolynomialSamples,
     paired_poly_states,
@@ -327,7 +321,7 @@ def plan_motion(
 
     if walk_world is not None:  # from the walking frame to the world: positions, orientation
         q[:, :3] = q[:, :3] @ walk_world.T
-        q[:, 3:7] = quaternion_product(_quaternion(walk_world), q[:, 3:7])
+        q[:, 3:7] = quaternion_product(pin.Quaternion(walk_world).coeffs(), q[:, 3:7])
         feet = feet @ walk_world.T
         body = BodyTrajectory(*(body[0], *(np.asarray(x) @ walk_world.T for x in body[1:])))
     return Motion(
@@ -400,13 +394,8 @@ def _walk_rotation_world(plan: GaitPlan, ground: GroundPlane) -> np.ndarray | No
     if ground.level and plan.heading_deg == 0.0:
         return None
     heading = math.radians(plan.heading_deg)
-    turn = zyx_rotations(np.array([heading]), np.zeros(1), np.zeros(1))[0]
+    turn = zyx_rotations(heading, 0.0, 0.0)
     return np.asarray(ground.rotation_world @ turn)
-
-
-def _quaternion(rotation: np.ndarray) -> np.ndarray:
-    """(4,) the unit quaternion (x, y, z, w) of a rotation matrix (3, 3)."""
-    return np.asarray(pin.Quaternion(np.asarray(rotation)).coeffs(), dtype=float)
 
 
 #: The stroke scales tried, largest first, until every support foot is within reach.

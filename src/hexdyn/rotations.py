@@ -19,6 +19,9 @@ from __future__ import annotations
 
 import numpy as np
 
+#: Angles, rad: an array (...) or one number.
+Angles = np.ndarray | float
+
 # --------------------------------------------------------------------------- orders
 
 
@@ -177,7 +180,7 @@ def z_onto_quaternions(directions: np.ndarray) -> np.ndarray:
 # --------------------------------------------------------------------------- axis-angle
 
 
-def axis_angle_matrices(axis: np.ndarray, angle_rad: np.ndarray) -> np.ndarray:
+def axis_angle_matrices(axis: np.ndarray, angle_rad: Angles) -> np.ndarray:
     """Rotation matrices ``(..., 3, 3)`` of ``angle_rad`` (...) about unit axes (..., 3).
 
     Rodrigues' formula ``I + sin(a) K + (1 - cos(a)) K^2``, ``K`` the cross-product matrix of
@@ -199,7 +202,7 @@ def axis_angle_matrices(axis: np.ndarray, angle_rad: np.ndarray) -> np.ndarray:
 # --------------------------------------------------------------------------- Euler angles
 
 
-def zyx_rotations(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
+def zyx_rotations(yaw: Angles, pitch: Angles, roll: Angles) -> np.ndarray:
     """``Rz(yaw) Ry(pitch) Rx(roll)`` of angles (...), rad: (..., 3, 3).
 
     Pinocchio's ``rpy.rpyToMatrix(roll, pitch, yaw)``.
@@ -220,7 +223,7 @@ def zyx_rotations(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.nd
     return out
 
 
-def zyx_quaternions(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
+def zyx_quaternions(yaw: Angles, pitch: Angles, roll: Angles) -> np.ndarray:
     """The unit quaternions ``(x, y, z, w)`` of :func:`zyx_rotations`, (..., 4)."""
     cz, sz = np.cos(0.5 * yaw), np.sin(0.5 * yaw)
     cy, sy = np.cos(0.5 * pitch), np.sin(0.5 * pitch)

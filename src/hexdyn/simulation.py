@@ -27,7 +27,13 @@ from hexdyn.mujoco_model import (
 )
 from hexdyn.payload import Payload
 from hexdyn.result import GaitAnalysis
-from hexdyn.rotations import quaternion_matrices
+from hexdyn.rotations import (
+    quaternion_conjugate,
+    quaternion_log,
+    quaternion_matrices,
+    quaternion_product,
+    quaternion_yaw,
+)
 
 #: Radius of the contact sphere of a foot whose URDF has no sphere at the foot point, m.
 DEFAULT_FOOT_RADIUS_M = 0.01
@@ -122,8 +128,8 @@ class Simulation:
 
     def heading_error_rad(self) -> np.ndarray:
         """(N,) simulated minus planned yaw of the trunk, rad, wrapped to (-pi, pi]."""
-        yaw = _yaw(self.base_orientation)
-        planned = _yaw(self.planned_q[:, 3:7])
+        yaw = quaternion_yaw(self.base_orientation)
+        planned = quaternion_yaw(self.planned_q[:, 3:7])
         return np.angle(np.exp(1j * (yaw - planned)))
 
     def support_slip_m(self) -> np.ndarray:
@@ -196,8 +202,10 @@ class Simulation:
 
     def orientation_error_rad(self) -> np.ndarray:
         """(N, 3) the trunk's orientation error ``log(R_plan R_simᵀ)``, rad, world axes."""
-        relative = _quat_mul(self.planned_q[:, 3:7], _quat_conj(self.base_orientation))
-        return _rotation_vector(relative)
+        relative = quaternion_product(
+            self.planned_q[:, 3:7], quaternion_conjugate(self.base_orientation)
+        )
+        return quaternion_log(relative)
 
     def support_diagonal_tilt_rad(self) -> np.ndarray:
         """(N,) the trunk's orientation error about the line through two support feet, rad.
@@ -279,33 +287,6 @@ def _growth(per_cycle: list[float]) -> float | None:
     if len(values) < 2 or not np.isfinite(values).all() or (values <= 0.0).any():
         return None
     return float((values[-1] / values[0]) ** (1.0 / (len(values) - 1)))
-
-
-def _quat_conj(quat_xyzw: np.ndarray) -> np.ndarray:
-    out = np.array(quat_xyzw, dtype=float, copy=True)
-    out[:, :3] *= -1.0
-    return out
-
-
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(N, 4) Hamilton products ``a ⊗ b`` of quaternions ``x y z w``."""
-    va, wa, vb, wb = a[:, :3], a[:, 3:], b[:, :3], b[:, 3:]
-    vector = wa * vb + wb * va + np.cross(va, vb)
-    return np.hstack([vector, wa * wb - (va * vb).sum(axis=1, keepdims=True)])
-
-
-def _rotation_vector(quat_xyzw: np.ndarray) -> np.ndarray:
-    """(N, 3) axis × angle of unit quaternions ``x y z w`` (angle in [0, π]), rad."""
-    q = quat_xyzw * np.where(quat_xyzw[:, 3:] < 0.0, -1.0, 1.0)
-    sin_half = np.linalg.norm(q[:, :3], axis=1)
-    angle = 2.0 * np.arctan2(sin_half, q[:, 3])
-    scale = np.where(sin_half > 1e-12, angle / np.maximum(sin_half, 1e-12), 2.0)
-    return q[:, :3] * scale[:, None]
-
-
-def _yaw(quat_xyzw: np.ndarray) -> np.ndarray:
-    x, y, z, w = (quat_xyzw[:, i] for i in range(4))
-    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def _tilt(quat_xyzw: np.ndarray, normal: np.ndarray) -> np.ndarray:

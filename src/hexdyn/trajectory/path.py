@@ -35,58 +35,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from hexdyn._checks import as_times
+from hexdyn.rotations import zyx_quaternions, zyx_rotations
 from hexdyn.trajectory.body import BodyMotion, BodyTrajectory, LateralSway
 
 Times = float | np.ndarray
-
-
-def zyx_rotations(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
-    """``Rz(yaw) Ry(pitch) Rx(roll)`` for (N,) angles, rad: (N, 3, 3)."""
-    cz, sz = np.cos(yaw), np.sin(yaw)
-    cy, sy = np.cos(pitch), np.sin(pitch)
-    cx, sx = np.cos(roll), np.sin(roll)
-    out = np.empty((*np.shape(yaw), 3, 3))
-    out[..., 0, 0] = cz * cy
-    out[..., 0, 1] = cz * sy * sx - sz * cx
-    out[..., 0, 2] = cz * sy * cx + sz * sx
-    out[..., 1, 0] = sz * cy
-    out[..., 1, 1] = sz * sy * sx + cz * cx
-    out[..., 1, 2] = sz * sy * cx - cz * sx
-    out[..., 2, 0] = -sy
-    out[..., 2, 1] = cy * sx
-    out[..., 2, 2] = cy * cx
-    return out
-
-
-def zyx_quaternions(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
-    """The unit quaternions ``(x, y, z, w)`` of :func:`zyx_rotations`, (N, 4)."""
-    cz, sz = np.cos(0.5 * yaw), np.sin(0.5 * yaw)
-    cy, sy = np.cos(0.5 * pitch), np.sin(0.5 * pitch)
-    cx, sx = np.cos(0.5 * roll), np.sin(0.5 * roll)
-    return np.stack(
-        [
-            cz * cy * sx - sz * sy * cx,
-            cz * sy * cx + sz * cy * sx,
-            sz * cy * cx - cz * sy * sx,
-            cz * cy * cx + sz * sy * sx,
-        ],
-        axis=-1,
-    )
-
-
-def quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a b`` of quaternions ``(x, y, z, w)``, (..., 4) each."""
-    ax, ay, az, aw = np.moveaxis(a, -1, 0)
-    bx, by, bz, bw = np.moveaxis(b, -1, 0)
-    return np.stack(
-        [
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz,
-        ],
-        axis=-1,
-    )
 
 
 def _smoothstep(t: np.ndarray, duration_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -338,8 +290,5 @@ __all__ = [
     "BodyFrames",
     "PosedPath",
     "Posture",
-    "quaternion_product",
     "turn_reach_radius_m",
-    "zyx_quaternions",
-    "zyx_rotations",
 ]
