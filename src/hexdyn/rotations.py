@@ -150,19 +150,22 @@ def shortest_arc_quaternions(
 ) -> np.ndarray:
     """Unit quaternions (..., 4) ``(x, y, z, w)``: the shortest turns of ``axis`` onto each d.
 
-    ``axis`` (3,) and the directions ``d`` (..., 3) are unit vectors; the turn is about
-    ``axis x d``: ``(axis x d, 1 + axis . d)`` normalised. Where ``d`` is ``-axis``
-    (``1 + axis . d < 1e-9``) it is the half turn about ``half_turn_axis`` (3,), a unit vector
-    perpendicular to ``axis``.
+    ``axis`` (3,) and the directions ``d`` (..., 3) are unit vectors. The turn is by the angle
+    ``atan2(|axis x d|, axis . d)`` about ``axis x d``; the identity where ``|axis x d| <
+    1e-15`` and ``d`` is ``axis``; where ``d`` is ``-axis`` (``1 + axis . d < 1e-9``) the half
+    turn about ``half_turn_axis`` (3,), a unit vector perpendicular to ``axis``.
     """
-    a = np.asarray(axis, dtype=float)
     d = np.asarray(directions, dtype=float)
-    quat = np.concatenate(
-        [np.cross(np.broadcast_to(a, d.shape), d), (1.0 + d @ a)[..., None]], axis=-1
-    )
-    flip = quat[..., 3] < 1e-9
-    quat[flip] = (*np.asarray(half_turn_axis, dtype=float), 0.0)
-    return np.asarray(quat / np.linalg.norm(quat, axis=-1, keepdims=True))
+    cross = np.cross(np.broadcast_to(np.asarray(axis, dtype=float), d.shape), d)
+    sin_angle = np.sqrt(np.sum(cross * cross, axis=-1))
+    cos_angle = d @ np.asarray(axis, dtype=float)
+    half = 0.5 * np.arctan2(sin_angle, cos_angle)
+    quat = np.empty((*d.shape[:-1], 4))
+    quat[..., :3] = np.sin(half)[..., None] * cross / np.maximum(sin_angle, 1e-300)[..., None]
+    quat[..., 3] = np.cos(half)
+    quat[sin_angle < 1e-15] = (0.0, 0.0, 0.0, 1.0)
+    quat[1.0 + cos_angle < 1e-9] = (*np.asarray(half_turn_axis, dtype=float), 0.0)
+    return quat
 
 
 #: The x and z axes: +z is turned onto a direction, half a turn about x onto -z.

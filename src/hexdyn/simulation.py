@@ -33,6 +33,8 @@ from hexdyn.rotations import (
     quaternion_matrices,
     quaternion_product,
     quaternion_yaw,
+    wxyz_from_xyzw,
+    z_onto_quaternions,
 )
 
 #: Radius of the contact sphere of a foot whose URDF has no sphere at the foot point, m.
@@ -432,20 +434,6 @@ def _foot_radius(spec: Any, feet: list[str]) -> float:
     return min(radii) if len(radii) == len(feet) else DEFAULT_FOOT_RADIUS_M
 
 
-def floor_quaternion(normal: np.ndarray) -> np.ndarray:
-    """(4,) MuJoCo quaternion ``w x y z`` turning the world z axis onto the unit ``normal``.
-
-    The shortest rotation, about ``z × n``; the identity for a level floor.
-    """
-    n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
-    axis = np.array([-n[1], n[0], 0.0])  # z × n
-    sin_angle = float(np.linalg.norm(axis))
-    if sin_angle < 1e-15:
-        return np.array([1.0, 0.0, 0.0, 0.0])
-    half = 0.5 * math.atan2(sin_angle, float(n[2]))
-    return np.concatenate([[math.cos(half)], math.sin(half) * axis / sin_angle])
-
-
 def ground_offset_m(result: GaitAnalysis, normal: np.ndarray) -> float:
     """Where the plan's ground plane lies along ``normal``, m.
 
@@ -511,7 +499,7 @@ def _floor_hook(
             type=mujoco.mjtGeom.mjGEOM_PLANE,
             size=[0.0, 0.0, 1.0],
             pos=list((offset_m - radius) * n),
-            quat=list(floor_quaternion(n)),
+            quat=list(wxyz_from_xyzw(z_onto_quaternions(n / np.linalg.norm(n)))),  # z onto n
             contype=0,
             conaffinity=1,
             **contact,

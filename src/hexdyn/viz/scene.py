@@ -31,6 +31,12 @@ from typing import Any
 import numpy as np
 
 from hexdyn.errors import ViewerError
+from hexdyn.rotations import (
+    matrix_quaternions,
+    quaternion_matrices,
+    shortest_arc_quaternions,
+    z_onto_quaternions,
+)
 from hexdyn.viz.frames import ReplayFrames
 
 # Colours of the overlays (RGB in [0, 1]); the legend in the page uses the same ones.
@@ -52,6 +58,7 @@ PAYLOAD_DENSITY_KG_M3 = 1000.0
 
 _INTERPOLATE_DISCRETE = 2300  # THREE.InterpolateDiscrete
 _EXT_FLOAT32 = 0x17  # the Meshcat viewer's msgpack extension for a Float32Array
+_X, _Z = np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])
 
 
 @dataclass(frozen=True)
@@ -90,34 +97,7 @@ class ReplayStyle:
         return cls(float(force_scale_m_per_N), float(cone_height_m), float(footprint))
 
 
-# --------------------------------------------------------------------------- small maths
-def _quat_z_to(direction: np.ndarray) -> np.ndarray:
-    """Quaternions (x, y, z, w) turning +z onto unit vectors (..., 3)."""
-    d = np.asarray(direction, dtype=float)
-    q = np.stack([-d[..., 1], d[..., 0], np.zeros(d.shape[:-1]), 1.0 + d[..., 2]], axis=-1)
-    flip = q[..., 3] < 1e-9  # d = -z: half a turn about x
-    q[flip] = (1.0, 0.0, 0.0, 0.0)
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
-
-
-def _quat_x_to(direction: np.ndarray) -> np.ndarray:
-    """Quaternions (x, y, z, w) turning +x onto unit vectors (..., 3)."""
-    d = np.asarray(direction, dtype=float)
-    q = np.stack([np.zeros(d.shape[:-1]), -d[..., 2], d[..., 1], 1.0 + d[..., 0]], axis=-1)
-    flip = q[..., 3] < 1e-9  # d = -x: half a turn about z
-    q[flip] = (0.0, 0.0, 1.0, 0.0)
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
-
-
-def _quat_from_matrices(rotation: np.ndarray) -> np.ndarray:
-    """Quaternions (x, y, z, w) of rotation matrices (..., 3, 3)."""
-    from scipy.spatial.transform import Rotation
-
-    shape = rotation.shape[:-2]
-    quat = Rotation.from_matrix(rotation.reshape(-1, 3, 3)).as_quat()
-    return quat.reshape(*shape, 4)
-
-
+# --------------------------------------------------------------------------- placements
 def _translation(x: float, y: float, z: float) -> np.ndarray:
     out = np.eye(4)
     out[:3, 3] = (x, y, z)
@@ -367,7 +347,7 @@ def _place(
     node.set_transform(placement[0])
     path = node.path.lower()
     animation.add(path, "position", "vector3", placement[:, :3, 3])
-    animation.add(path, "quaternion", "quaternion", _quat_from_matrices(placement[:, :3, :3]))
+    animation.add(path, "quaternion", "quaternion", matrix_quaternions(placement[:, :3, :3]))
 
 
 def _skeleton_geometry(piece: Any) -> Any:
@@ -408,14 +388,8 @@ def grid_lines(center_m: np.ndarray, extent_m: float, step_m: float) -> np.ndarr
 def _tilt(normal: np.ndarray) -> np.ndarray:
     """The rotation (4, 4) turning +z onto the ground's normal (about the horizontal axis)."""
     out = np.eye(4)
-    out[:3, :3] = _quat_rotation(_quat_z_to(np.asarray(normal, dtype=float)))
+    out[:3, :3] = quaternion_matrices(z_onto_quaternions(np.asarray(normal, dtype=float)))
     return out
-
-
-def _quat_rotation(quat: np.ndarray) -> np.ndarray:
-    from scipy.spatial.transform import Rotation
-
-    return np.asarray(Rotation.from_quat(quat).as_matrix())
 
 
 def _draw_ground(vis: Any, frames: ReplayFrames, style: ReplayStyle) -> None:
@@ -478,7 +452,7 @@ def _draw_forces(
     length = np.where(shown, magnitude * style.force_scale_m_per_N, 0.0)
     head = np.minimum(head_len, length)
     shaft = np.maximum(length - head, _TINY)
-    quat = _quat_z_to(direction)
+    quat = z_onto_quaternions(direction)
     material = _material(rgb)
     for leg_i, label in enumerate(frames.leg_labels):
         leg_node = root[label.replace(" ", "_")]
@@ -567,7 +541,8 @@ def _draw_support_polygon(
         scale = np.ones((n_frames, 3))
         scale[:, 0] = np.maximum(length, _TINY)
         animation.add(path, "position", "vector3", start + lift, discrete=True)
-        animation.add(path, "quaternion", "quaternion", _quat_x_to(along), discrete=True)
+        x_to_along = shortest_arc_quaternions(_X, along, _Z)  # -x: half a turn about z
+        animation.add(path, "quaternion", "quaternion", x_to_along, discrete=True)
         animation.add(path, "scale", "vector3", scale, discrete=True)
         animation.add_visibility(path, visible)
 

@@ -28,6 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from hexdyn.model.scratch import pinocchio_data
+from hexdyn.rotations import quaternion_matrices, z_onto_quaternions
 from hexdyn.stability import convex_hull_2d
 
 #: Colour of the skeleton's links and trunk (grey-blue) and its feet (dark), RGBA in [0, 1].
@@ -67,23 +68,11 @@ class SkeletonPiece:
     faces: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), dtype=int))
 
 
-def _z_to(direction: np.ndarray) -> np.ndarray:
-    """A rotation matrix turning +z onto the unit vector ``direction``."""
-    z = np.array([0.0, 0.0, 1.0])
-    axis = np.cross(z, direction)
-    s, c = float(np.linalg.norm(axis)), float(z @ direction)
-    if s < 1e-12:
-        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
-    k = axis / s
-    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + s * kx + (1 - c) * kx @ kx
-
-
 def segment_placement(start: np.ndarray, end: np.ndarray) -> np.ndarray:
     """Placement (4, 4) of a z-axis cylinder centred between ``start`` and ``end``."""
     vec = np.asarray(end, float) - np.asarray(start, float)
     out = np.eye(4)
-    out[:3, :3] = _z_to(vec / np.linalg.norm(vec))
+    out[:3, :3] = quaternion_matrices(z_onto_quaternions(vec / np.linalg.norm(vec)))
     out[:3, 3] = 0.5 * (np.asarray(start, float) + np.asarray(end, float))
     return out
 
