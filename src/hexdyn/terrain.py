@@ -18,13 +18,7 @@ import numpy as np
 
 from hexdyn._checks import finite_float
 from hexdyn.errors import ParameterError
-
-
-def axis_rotation(axis: np.ndarray, angle_rad: float) -> np.ndarray:
-    """The rotation matrix (3, 3) of ``angle_rad`` about the unit ``axis`` (3,) (Rodrigues)."""
-    x, y, z = (float(c) for c in axis)
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.eye(3) + math.sin(angle_rad) * k + (1.0 - math.cos(angle_rad)) * (k @ k)
+from hexdyn.rotations import axis_angle_matrices
 
 
 @dataclass(frozen=True)
@@ -73,7 +67,7 @@ class GroundPlane:
             return np.eye(3)
         u = self.uphill_world
         axis = np.array([-u[1], u[0], 0.0])
-        return axis_rotation(axis, -math.radians(self.slope_deg))
+        return axis_angle_matrices(axis, -math.radians(self.slope_deg))
 
     @property
     def normal_world(self) -> np.ndarray:
@@ -87,4 +81,4 @@ class GroundPlane:
         return -(xy[..., 0] * n[0] + xy[..., 1] * n[1]) / n[2]
 
 
-__all__ = ["GroundPlane", "axis_rotation"]
+__all__ = ["GroundPlane"]

@@ -36,6 +36,7 @@ from hexdyn.rotations import (
     quaternion_matrices,
     shortest_arc_quaternions,
     z_onto_quaternions,
+    zyx_rotations,
 )
 from hexdyn.viz.frames import ReplayFrames
 
@@ -104,18 +105,19 @@ def _translation(x: float, y: float, z: float) -> np.ndarray:
     return out
 
 
-def _rot_x(angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
+def _turned(rotation: np.ndarray) -> np.ndarray:
+    """The placement (4, 4) of a rotation (3, 3)."""
     out = np.eye(4)
-    out[1:3, 1:3] = [[c, -s], [s, c]]
+    out[:3, :3] = rotation
     return out
+
+
+def _rot_x(angle: float) -> np.ndarray:
+    return _turned(zyx_rotations(0.0, 0.0, angle))
 
 
 def _rot_z(angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    out = np.eye(4)
-    out[0:2, 0:2] = [[c, -s], [s, c]]
-    return out
+    return _turned(zyx_rotations(angle, 0.0, 0.0))
 
 
 def _color(rgb: tuple[float, ...]) -> int:
@@ -387,9 +389,7 @@ def grid_lines(center_m: np.ndarray, extent_m: float, step_m: float) -> np.ndarr
 
 def _tilt(normal: np.ndarray) -> np.ndarray:
     """The rotation (4, 4) turning +z onto the ground's normal (about the horizontal axis)."""
-    out = np.eye(4)
-    out[:3, :3] = quaternion_matrices(z_onto_quaternions(np.asarray(normal, dtype=float)))
-    return out
+    return _turned(quaternion_matrices(z_onto_quaternions(np.asarray(normal, dtype=float))))
 
 
 def _draw_ground(vis: Any, frames: ReplayFrames, style: ReplayStyle) -> None:
