@@ -59,9 +59,10 @@ def quaternion_matrices(quat_xyzw: np.ndarray) -> np.ndarray:
 
 
 def rotate_vectors(quat_xyzw: np.ndarray, vectors: np.ndarray) -> np.ndarray:
-    """``R v``: vectors (3,) or (N, 3) turned by unit quaternions (N, 4) ``(x, y, z, w)``: (N, 3).
+    """``R v``: vectors (..., 3) turned by unit quaternions (..., 4) ``(x, y, z, w)``.
 
-    ``v + 2 w (u x v) + 2 u x (u x v)``, ``u`` the vector part: no matrix is formed.
+    The two broadcast (one vector for every quaternion, or one each). ``v + 2 w (u x v) +
+    2 u x (u x v)``, ``u`` the vector part: no matrix is formed.
     """
     quat = np.asarray(quat_xyzw, dtype=float)
     u, w = quat[..., :3], quat[..., 3:]
