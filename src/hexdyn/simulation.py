@@ -18,7 +18,6 @@ import numpy as np
 
 from hexdyn.contact.least_squares import contact_map
 from hexdyn.errors import ModelError, ParameterError
-from hexdyn.foot_kinematics import base_rotations
 from hexdyn.mujoco_model import (
     MujocoRobot,
     build_mujoco_robot,
@@ -28,6 +27,15 @@ from hexdyn.mujoco_model import (
 )
 from hexdyn.payload import Payload
 from hexdyn.result import GaitAnalysis
+from hexdyn.rotations import (
+    quaternion_conjugate,
+    quaternion_log,
+    quaternion_matrices,
+    quaternion_product,
+    quaternion_yaw,
+    wxyz_from_xyzw,
+    z_onto_quaternions,
+)
 
 #: Radius of the contact sphere of a foot whose URDF has no sphere at the foot point, m.
 DEFAULT_FOOT_RADIUS_M = 0.01
@@ -122,8 +130,8 @@ class Simulation:
 
     def heading_error_rad(self) -> np.ndarray:
         """(N,) simulated minus planned yaw of the trunk, rad, wrapped to (-pi, pi]."""
-        yaw = _yaw(self.base_orientation)
-        planned = _yaw(self.planned_q[:, 3:7])
+        yaw = quaternion_yaw(self.base_orientation)
+        planned = quaternion_yaw(self.planned_q[:, 3:7])
         return np.angle(np.exp(1j * (yaw - planned)))
 
     def support_slip_m(self) -> np.ndarray:
@@ -196,8 +204,10 @@ class Simulation:
 
     def orientation_error_rad(self) -> np.ndarray:
         """(N, 3) the trunk's orientation error ``log(R_plan R_simᵀ)``, rad, world axes."""
-        relative = _quat_mul(self.planned_q[:, 3:7], _quat_conj(self.base_orientation))
-        return _rotation_vector(relative)
+        relative = quaternion_product(
+            self.planned_q[:, 3:7], quaternion_conjugate(self.base_orientation)
+        )
+        return quaternion_log(relative)
 
     def support_diagonal_tilt_rad(self) -> np.ndarray:
         """(N,) the trunk's orientation error about the line through two support feet, rad.
@@ -281,36 +291,9 @@ def _growth(per_cycle: list[float]) -> float | None:
     return float((values[-1] / values[0]) ** (1.0 / (len(values) - 1)))
 
 
-def _quat_conj(quat_xyzw: np.ndarray) -> np.ndarray:
-    out = np.array(quat_xyzw, dtype=float, copy=True)
-    out[:, :3] *= -1.0
-    return out
-
-
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(N, 4) Hamilton products ``a ⊗ b`` of quaternions ``x y z w``."""
-    va, wa, vb, wb = a[:, :3], a[:, 3:], b[:, :3], b[:, 3:]
-    vector = wa * vb + wb * va + np.cross(va, vb)
-    return np.hstack([vector, wa * wb - (va * vb).sum(axis=1, keepdims=True)])
-
-
-def _rotation_vector(quat_xyzw: np.ndarray) -> np.ndarray:
-    """(N, 3) axis × angle of unit quaternions ``x y z w`` (angle in [0, π]), rad."""
-    q = quat_xyzw * np.where(quat_xyzw[:, 3:] < 0.0, -1.0, 1.0)
-    sin_half = np.linalg.norm(q[:, :3], axis=1)
-    angle = 2.0 * np.arctan2(sin_half, q[:, 3])
-    scale = np.where(sin_half > 1e-12, angle / np.maximum(sin_half, 1e-12), 2.0)
-    return q[:, :3] * scale[:, None]
-
-
-def _yaw(quat_xyzw: np.ndarray) -> np.ndarray:
-    x, y, z, w = (quat_xyzw[:, i] for i in range(4))
-    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
 def _tilt(quat_xyzw: np.ndarray, normal: np.ndarray) -> np.ndarray:
     """(N,) angle between the trunk's z axis and the unit ``normal``, rad."""
-    z_axis = base_rotations(quat_xyzw)[:, :, 2]
+    z_axis = quaternion_matrices(quat_xyzw)[:, :, 2]
     return np.arccos(np.clip(z_axis @ normal, -1.0, 1.0))
 
 
@@ -451,20 +434,6 @@ def _foot_radius(spec: Any, feet: list[str]) -> float:
     return min(radii) if len(radii) == len(feet) else DEFAULT_FOOT_RADIUS_M
 
 
-def floor_quaternion(normal: np.ndarray) -> np.ndarray:
-    """(4,) MuJoCo quaternion ``w x y z`` turning the world z axis onto the unit ``normal``.
-
-    The shortest rotation, about ``z × n``; the identity for a level floor.
-    """
-    n = np.asarray(normal, dtype=float) / np.linalg.norm(normal)
-    axis = np.array([-n[1], n[0], 0.0])  # z × n
-    sin_angle = float(np.linalg.norm(axis))
-    if sin_angle < 1e-15:
-        return np.array([1.0, 0.0, 0.0, 0.0])
-    half = 0.5 * math.atan2(sin_angle, float(n[2]))
-    return np.concatenate([[math.cos(half)], math.sin(half) * axis / sin_angle])
-
-
 def ground_offset_m(result: GaitAnalysis, normal: np.ndarray) -> float:
     """Where the plan's ground plane lies along ``normal``, m.
 
@@ -530,7 +499,7 @@ def _floor_hook(
             type=mujoco.mjtGeom.mjGEOM_PLANE,
             size=[0.0, 0.0, 1.0],
             pos=list((offset_m - radius) * n),
-            quat=list(floor_quaternion(n)),
+            quat=list(wxyz_from_xyzw(z_onto_quaternions(n / np.linalg.norm(n)))),  # z onto n
             contype=0,
             conaffinity=1,
             **contact,
