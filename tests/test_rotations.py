@@ -159,3 +159,12 @@ def test_mujoco_order_round_trip(quats):
     np.testing.assert_array_equal(wxyz[:, 1:], quats[:, :3])
     np.testing.assert_array_equal(rot.xyzw_from_wxyz(wxyz), quats)
     np.testing.assert_array_equal(rot.wxyz_from_xyzw([0.0, 0.0, 0.0, 1.0]), [1.0, 0.0, 0.0, 0.0])
+
+
+def test_rotate_about_axis_is_exp3_applied(rng):
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    angles = rng.uniform(-4.0, 4.0, 30)
+    vectors = rng.normal(size=(30, 3))
+    expected = np.array([pin.exp3(axis * a) @ v for a, v in zip(angles, vectors, strict=True)])
+    np.testing.assert_allclose(rot.rotate_about_axis(axis, angles, vectors), expected, atol=1e-14)

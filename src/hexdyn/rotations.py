@@ -203,6 +203,17 @@ def axis_angle_matrices(axis: np.ndarray, angle_rad: Angles) -> np.ndarray:
     return np.asarray(np.eye(3) + s * k + (1.0 - c) * (k @ k))
 
 
+def rotate_about_axis(axis: np.ndarray, angle_rad: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """Vectors (M, 3) rotated about one fixed unit axis (3,) by angles (M,) rad: (M, 3).
+
+    Rodrigues' formula on the vectors, ``v cos a + (u x v) sin a + u (u . v)(1 - cos a)``,
+    without forming the matrices (:func:`axis_angle_matrices`): the inverse kinematics of the
+    parallel-axes legs turns many points about one joint axis.
+    """
+    c, s = np.cos(angle_rad)[:, None], np.sin(angle_rad)[:, None]
+    return vectors * c + np.cross(axis, vectors) * s + axis * (vectors @ axis)[:, None] * (1.0 - c)
+
+
 # --------------------------------------------------------------------------- Euler angles
 
 
@@ -251,6 +262,7 @@ __all__ = [
     "quaternion_matrices",
     "quaternion_product",
     "quaternion_yaw",
+    "rotate_about_axis",
     "rotate_vectors",
     "shortest_arc_quaternions",
     "wxyz_from_xyzw",

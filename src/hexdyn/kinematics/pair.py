@@ -39,6 +39,7 @@ import numpy as np
 from hexdyn.errors import ModelError
 from hexdyn.kinematics.numeric import IKSolution, LegChain, NumericLeg, _leg_joint_limits
 from hexdyn.model.robot import Leg, Robot
+from hexdyn.rotations import rotate_about_axis
 
 #: Largest angle between the axes of joints 2 and 3 that counts as parallel, rad.
 PARALLEL_TOLERANCE_RAD = 1e-9
@@ -103,12 +104,6 @@ def pair_geometry(chain: LegChain) -> PairGeometry | None:
     return PairGeometry(u=u, v=v, s=s, o2=o2, k=k, link_a=a, link_b=b, phi=phi)
 
 
-def _rotate(axis: np.ndarray, angle: np.ndarray, vec: np.ndarray) -> np.ndarray:
-    """Rodrigues: rotate vectors (M, 3) about a fixed unit axis (3,) by angles (M,)."""
-    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
-    return vec * c + np.cross(axis, vec) * s + axis * (vec @ axis)[:, None] * (1.0 - c)
-
-
 def _near(angle: np.ndarray, reference: np.ndarray) -> np.ndarray:
     """``angle`` moved by whole turns to within half a turn of ``reference``."""
     return reference + (angle - reference + np.pi) % (2.0 * np.pi) - np.pi
@@ -143,7 +138,7 @@ def closed_form_ik(
     first = _near(base + spread, seed[:, 0])
     second = _near(base - spread, seed[:, 0])
     theta1 = np.where(np.abs(first - seed[:, 0]) <= np.abs(second - seed[:, 0]), first, second)
-    local = _rotate(g.u, -theta1, targets) - g.o2
+    local = rotate_about_axis(g.u, -theta1, targets) - g.o2
     d = local - np.outer(local @ g.v, g.v)
     l2, l3 = g.lengths_m
     cos_knee = (np.sum(d * d, axis=-1) - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)
@@ -151,7 +146,7 @@ def closed_form_ik(
     side = np.where(np.sin(g.s * seed[:, 2] + g.phi) < 0.0, -1.0, 1.0)
     bend = side * np.arccos(np.clip(cos_knee, -1.0, 1.0)) - g.phi  # s theta_3
     theta3 = _near(g.s * bend, seed[:, 2])
-    w = g.link_a + _rotate(g.v, bend, np.broadcast_to(g.link_b, d.shape))
+    w = g.link_a + rotate_about_axis(g.v, bend, np.broadcast_to(g.link_b, d.shape))
     theta2 = np.arctan2(np.cross(w, d) @ g.v, np.sum(w * d, axis=-1))
     theta2 = _near(theta2, seed[:, 1])
     return np.stack([theta1, theta2, theta3], axis=-1), feasible
@@ -325,13 +320,13 @@ def nearest_stretched(
     lo, hi = leg.lower_rad, leg.upper_rad
     knee = _widest_knee(g, float(lo[2]), float(hi[2]), float(seed[2]))
     bend = g.s * knee
-    w = g.link_a + _rotate(g.v, np.array([bend]), g.link_b[None, :])[0]
+    w = g.link_a + rotate_about_axis(g.v, np.array([bend]), g.link_b[None, :])[0]
     rho_max = float(np.linalg.norm(w))
     h = g.k - float(np.dot(g.v, g.o2))  # the foot's offset from joint 2 along v
     t = np.asarray(target, dtype=float)
 
     def parts(theta1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        d = _rotate(g.u, -theta1, np.broadcast_to(t, (theta1.size, 3))) - g.o2
+        d = rotate_about_axis(g.u, -theta1, np.broadcast_to(t, (theta1.size, 3))) - g.o2
         along = d @ g.v
         return along, d - np.outer(along, g.v)
 
