@@ -845,3 +845,13 @@ def test_tables_of_another_walk_leave_the_paper_out():
     tables = coefficient_tables(stroke_m=0.10, compare_with_paper=False)
     assert "paper" not in tables.to_text()
     assert all(row[4] is None for row in tables.rows()[1:])
+
+
+def test_a_peak_speed_that_cannot_cover_the_stroke_names_the_fixes():
+    tripod = GAITS[6]["tripod"]
+    # 0.14 m in the 1.5 s phases of a 3 s tripod cycle needs more than 0.14 / 1.5 m/s
+    with pytest.raises(TrajectoryError, match=r"needs a peak speed in \(0\.0933333") as info:
+        body_profile_for_gait(tripod, 3.0, 0.14, peak_speed_mps=0.056)
+    assert "peak_speed_mps=None" in str(info.value) and "(1/6)" in str(info.value)
+    fitted = body_profile_for_gait(tripod, 3.0, 0.14)  # the paper's ramp share instead
+    assert fitted.velocity(np.linspace(0.0, 3.0, 301)).max() == pytest.approx(0.14 / 1.25)

@@ -9,8 +9,9 @@ One function per formula, used by every module that turns, so that each formula 
   formula.
 * A rotation ``R`` maps vectors of the moving frame to the fixed one (world from body, as
   Pinocchio's placements): ``v_world = R v_body``; quaternion products compose the same way.
-* Every function is batched over leading axes: quaternions ``(..., 4)``, vectors ``(..., 3)``,
-  matrices ``(..., 3, 3)``, angles ``(...)``, rad.
+* The functions take batches: quaternions ``(..., 4)``, vectors ``(..., 3)``, matrices
+  ``(..., 3, 3)``, angles ``(...)``, rad, unless a docstring gives narrower shapes (a fixed
+  axis ``(3,)``, rows ``(M, 3)``).
 
 This module sits low in the import order: it imports numpy and nothing of hexdyn's.
 """
@@ -46,6 +47,7 @@ def quaternion_matrices(quat_xyzw: np.ndarray) -> np.ndarray:
     to rounding for quaternions of norm 1 within the accepted tolerance. Normalise first where
     the input may be far from unit norm.
     """
+    quat_xyzw = np.asarray(quat_xyzw, dtype=float)
     x, y, z, w = (quat_xyzw[..., i] for i in range(4))
     tx, ty, tz = 2.0 * x, 2.0 * y, 2.0 * z
     twx, twy, twz = tx * w, ty * w, tz * w
@@ -152,9 +154,9 @@ def shortest_arc_quaternions(
     """Unit quaternions (..., 4) ``(x, y, z, w)``: the shortest turns of ``axis`` onto each d.
 
     ``axis`` (3,) and the directions ``d`` (..., 3) are unit vectors. The turn is by the angle
-    ``atan2(|axis x d|, axis . d)`` about ``axis x d``; the identity where ``|axis x d| <
-    1e-15`` and ``d`` is ``axis``; where ``d`` is ``-axis`` (``1 + axis . d < 1e-9``) the half
-    turn about ``half_turn_axis`` (3,), a unit vector perpendicular to ``axis``.
+    ``atan2(|axis x d|, axis . d)`` about ``axis x d`` (the identity for ``d = axis``); where
+    ``d`` is ``-axis`` (``1 + axis . d < 1e-9``) the half turn about ``half_turn_axis`` (3,),
+    a unit vector perpendicular to ``axis``.
     """
     d = np.asarray(directions, dtype=float)
     cross = np.cross(np.broadcast_to(np.asarray(axis, dtype=float), d.shape), d)
@@ -164,7 +166,6 @@ def shortest_arc_quaternions(
     quat = np.empty((*d.shape[:-1], 4))
     quat[..., :3] = np.sin(half)[..., None] * cross / np.maximum(sin_angle, 1e-300)[..., None]
     quat[..., 3] = np.cos(half)
-    quat[sin_angle < 1e-15] = (0.0, 0.0, 0.0, 1.0)
     quat[1.0 + cos_angle < 1e-9] = (*np.asarray(half_turn_axis, dtype=float), 0.0)
     return quat
 
@@ -225,7 +226,7 @@ def zyx_rotations(yaw: Angles, pitch: Angles, roll: Angles) -> np.ndarray:
     cz, sz = np.cos(yaw), np.sin(yaw)
     cy, sy = np.cos(pitch), np.sin(pitch)
     cx, sx = np.cos(roll), np.sin(roll)
-    out = np.empty((*np.shape(yaw), 3, 3))
+    out = np.empty((*np.broadcast_shapes(np.shape(yaw), np.shape(pitch), np.shape(roll)), 3, 3))
     out[..., 0, 0] = cz * cy
     out[..., 0, 1] = cz * sy * sx - sz * cx
     out[..., 0, 2] = cz * sy * cx + sz * sx

@@ -235,7 +235,7 @@ def workspace_feet_body(robot: Robot) -> np.ndarray:
         if key is not None and key in done:
             out[i] = kin.leg_to_body(done[key])
             continue
-        ok = _reachable(kin, targets).reshape(len(points), len(room))
+        ok = kin.reachable(targets).reshape(len(points), len(room))
         if not np.any(ok[:, 0]):
             leg = kin.leg
             raise ModelError(
@@ -303,11 +303,6 @@ def nominal_feet_body(robot: Robot, plan: GaitPlan) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- reachability
-def _reachable(kin: LegKinematics, targets_leg: np.ndarray) -> np.ndarray:
-    """(k,) whether each leg-frame target is reachable within the joint limits."""
-    return np.asarray(kin.reachable(targets_leg))
-
-
 def _conditioning(kin: LegKinematics, targets_leg: np.ndarray) -> float:
     """The smallest sigma_min / sigma_max of the foot Jacobian over targets (all reachable)."""
     q = kin.ik(targets_leg)
@@ -358,7 +353,7 @@ def plan_problems(
         )
         points = np.vstack([support, middle])
         labels = [f"support point x {u:+.3f} m" for u in stroke[:, 0]] + ["swing middle"]
-        ok = _reachable(kin, kin.body_to_leg(points))
+        ok = kin.reachable(kin.body_to_leg(points))
         if not np.all(ok):
             k = int(np.flatnonzero(~ok)[0])
             coords = ", ".join(f"{c:.3f}" for c in points[k])
@@ -402,7 +397,7 @@ def deepest_reach(robot: Robot, kins: tuple[LegKinematics, ...]) -> np.ndarray:
         depths = np.linspace(0.02, 1.5, 150) * kin.reach_m
         points = np.repeat(stance[i][None, :], depths.size, axis=0)
         points[:, 2] = hip_z - depths
-        ok = _reachable(kin, kin.body_to_leg(points))
+        ok = kin.reachable(kin.body_to_leg(points))
         out[i] = float(depths[ok].max()) if np.any(ok) else 0.0
     if np.any(out <= 0.0):
         i = int(np.flatnonzero(out <= 0.0)[0])

@@ -53,6 +53,7 @@ from hexdyn.errors import (
 )
 from hexdyn.kinematics.frame import LegFrameMixin
 from hexdyn.kinematics.numeric import NumericLeg, numeric_leg
+from hexdyn.kinematics.pair import parallel_pair_leg
 from hexdyn.model.robot import Leg, Robot
 from hexdyn.model.scratch import pinocchio_data
 
@@ -453,7 +454,6 @@ def leg_kinematics(robot: Robot) -> tuple[LegKinematics, ...]:
 
 
 def _read_leg_kinematics(robot: Robot) -> tuple[LegKinematics, ...]:
-    from hexdyn.kinematics.pair import parallel_pair_leg
 
     out: list[LegKinematics] = []
     for leg in robot.legs:

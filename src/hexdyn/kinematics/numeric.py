@@ -456,8 +456,12 @@ class NumericLeg(LegFrameMixin):
         )
 
     def reachable(self, p_leg: np.ndarray, *, check_limits: bool = True) -> np.ndarray:
-        """(M,) whether each leg-frame target (M, 3) is reached within ``tol_m`` (:meth:`solve`)."""
-        return np.asarray(self.solve(p_leg, check_limits=check_limits).converged)
+        """(...,) whether each leg-frame target (..., 3) is reached within ``tol_m``.
+
+        As :meth:`solve` finds it (never raising on a miss).
+        """
+        shape = np.shape(p_leg)[:-1]
+        return np.asarray(self.solve(p_leg, check_limits=check_limits).converged).reshape(shape)
 
     def ik(
         self,

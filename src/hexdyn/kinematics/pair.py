@@ -265,16 +265,17 @@ class ParallelPairLeg(NumericLeg):
         return nearest_stretched(self, p_leg)
 
     def reachable(self, p_leg: np.ndarray, *, check_limits: bool = True) -> np.ndarray:
-        """(M,) whether each target is reachable on the nominal branch within the limits.
+        """(...,) whether each target (..., 3) is reachable on the nominal branch within the limits.
 
         The closed form alone: a target whose nominal-branch solution leaves a joint's limits
         counts as unreachable, without the numeric search for another branch that
         :meth:`solve` makes (a planner keeps the legs on their nominal branch).
         """
         if self.geometry is None:
-            return np.asarray(self.solve(p_leg, check_limits=check_limits).converged)
+            return super().reachable(p_leg, check_limits=check_limits)
         targets, seeds = self._batch(p_leg, None)
-        return self._closed(targets, seeds, check_limits)[2]
+        reached = np.asarray(self._closed(targets, seeds, check_limits)[2])
+        return reached.reshape(np.shape(p_leg)[:-1])
 
 
 def _widest_knee(g: PairGeometry, lower: float, upper: float, seed: float) -> float:

@@ -24,6 +24,7 @@ import numpy as np
 
 from hexdyn.errors import InputError
 from hexdyn.result import GaitAnalysis
+from hexdyn.rotations import rotate_vectors
 from hexdyn.sizing.armature import armature_torques
 from hexdyn.sizing.catalog import Actuator, catalog, lookup
 
@@ -228,10 +229,7 @@ def distance_walked_m(result: GaitAnalysis) -> float:
     """
     if not result.robot.floating_base:
         return 0.0
-    u, w = result.q[:, 3:6], result.q[:, 6:7]
-    v = result.v[:, :3]
-    uv = np.cross(u, v)
-    velocity_world = v + 2.0 * w * uv + 2.0 * np.cross(u, uv)  # R(q) v for a unit quaternion
+    velocity_world = rotate_vectors(result.q[:, 3:7], result.v[:, :3])
     displacement = np.sum(velocity_world[:, :2], axis=0) * sample_step_s(result)
     return float(np.linalg.norm(displacement))
 

@@ -37,6 +37,7 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from fractions import Fraction
 from typing import ClassVar, NamedTuple
 
 import numpy as np
@@ -434,8 +435,9 @@ def _ramp_time(stroke: float, period: float, peak: float, kind: str) -> float:
         raise TrajectoryError(
             f"{kind} profile: peak speed {peak:g} m/s {why}; a stroke of {stroke:g} m in a "
             f"phase of {period:g} s needs a peak speed in ({low:.6g}, {high:.6g}] m/s; give "
-            "one in that range, or peak_speed_mps=None for ramps of the paper's share of each "
-            "phase (1/6), whatever the cycle time and stroke"
+            f"one in that range, or peak_speed_mps=None for ramps of the paper's share of each "
+            f"phase ({Fraction(PAPER_RAMP_FRACTION).limit_denominator(100)}), whatever the cycle "
+            "time and stroke"
         )
     return min(period - stroke / peak, 0.5 * period)
 
