@@ -172,3 +172,8 @@ def test_rotate_about_axis_is_exp3_applied(rng):
     expected = np.array([pin.exp3(axis * a) @ v for a, v in zip(angles, vectors, strict=True)])
     out = rot.rotate_about_axis(axis, angles, vectors)
     np.testing.assert_allclose(out, expected, atol=1e-14, rtol=0)
+
+
+def test_cross_is_numpys(rng):
+    a, b = rng.normal(size=(7, 5, 3)), rng.normal(size=(5, 3))
+    np.testing.assert_allclose(rot.cross(a, b), np.cross(a, b), atol=1e-15, rtol=0)

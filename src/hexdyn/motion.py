@@ -33,7 +33,7 @@ from hexdyn.gait import PHASE_TOLERANCE, GaitPattern, default_gait_name, gait_by
 from hexdyn.kinematics import LegKinematics, LegSet, apply_rows, leg_kinematics, leg_set
 from hexdyn.model.robot import Robot
 from hexdyn.plan import GaitPlan
-from hexdyn.rotations import quaternion_product, zyx_rotations
+from hexdyn.rotations import cross, quaternion_product, zyx_rotations
 from hexdyn.stance import (
     check_hips_above_ground,
     default_plan,
@@ -49,7 +49,7 @@ from hexdyn.trajectory import (
     body_profile_for_gait,
     fit_polynomial,
 )
-from hexdyn.trajectory._legs import leg_axes, mirror_sign
+from hexdyn.trajectory._legs import across, leg_axes, mirror_sign
 from hexdyn.trajectory.balance import trunk_sway
 from hexdyn.trajectory.body import BodyProfile, DiagonalSway
 from hexdyn.trajectory.path import BodyFrames, PosedPath, Posture, turn_reach_radius_m
@@ -829,6 +829,7 @@ def _put_rows(out: np.ndarray, cells: np.ndarray, rows: np.ndarray) -> None:
 
     A flat index is several times faster than indexing by (sample, leg) pairs.
     """
+    assert out.flags.c_contiguous  # reshape(-1) is then a view, written through
     out.reshape(-1)[cells] = rows.reshape(-1)
 
 
@@ -882,7 +883,7 @@ class _PlannerLegs:
         self.up = np.array([up for up, _ in axes])
         self.outward = np.array([out for _, out in axes])
         up = self.up
-        self.outward_h = self.outward - np.sum(self.outward * up, axis=-1)[:, None] * up
+        self.outward_h = across(self.outward, up)
         self.outward_h_norm = _norms(self.outward_h)
         self._mirror: np.ndarray | None = None  # the legs' mirror signs, once asked for
 
@@ -1125,9 +1126,9 @@ def _middle_points(
     """
     up, outward = np.take(legs.up, lift_leg, axis=0), np.take(legs.outward, lift_leg, axis=0)
     stroke = ends.p1 - ends.p0
-    stroke_h = stroke - np.sum(stroke * up, axis=-1)[:, None] * up
+    stroke_h = across(stroke, up)
     out_h = np.take(legs.outward_h, lift_leg, axis=0)
-    sine = _norms(_cross_rows(stroke_h, out_h))
+    sine = _norms(cross(stroke_h, out_h))
     stroke_norm = _norms(stroke_h)
     along = sine <= 1e-6 * stroke_norm * np.take(legs.outward_h_norm, lift_leg)
     along &= stroke_norm > 1e-12
@@ -1158,18 +1159,6 @@ def _norms(vectors: np.ndarray) -> np.ndarray:
     """(M,) the lengths of vectors (M, 3)."""
     x, y, z = vectors[:, 0], vectors[:, 1], vectors[:, 2]
     return np.sqrt(x * x + y * y + z * z)
-
-
-def _cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(M, 3) the cross products of rows (M, 3) of ``a`` and ``b``.
-
-    The formula of ``np.cross``, without its per-call axis handling (most of its time here).
-    """
-    out = np.empty(a.shape)
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
 
 
 def _joint_swings(

@@ -182,6 +182,19 @@ def z_onto_quaternions(directions: np.ndarray) -> np.ndarray:
     return shortest_arc_quaternions(_Z, directions, _X)
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross(a, b)`` of (..., 3) arrays (broadcast), component by component.
+
+    The same formula without ``np.cross``'s per-call axis handling, most of its time on the
+    few hundred rows of a batch.
+    """
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 # --------------------------------------------------------------------------- axis-angle
 
 
@@ -257,6 +270,7 @@ def zyx_quaternions(yaw: Angles, pitch: Angles, roll: Angles) -> np.ndarray:
 
 __all__ = [
     "axis_angle_matrices",
+    "cross",
     "matrix_quaternions",
     "quaternion_conjugate",
     "quaternion_log",

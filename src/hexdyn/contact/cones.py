@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 
 from hexdyn.contact.checks import vectors
-from hexdyn.contact.least_squares import cross
 from hexdyn.contact.options import ForceOptions, per_contact
 from hexdyn.errors import InputError, ParameterError
+from hexdyn.rotations import cross
 
 
 @dataclass(frozen=True, eq=False)

@@ -15,6 +15,7 @@ import numpy as np
 
 from hexdyn.contact.checks import check_system, vectors
 from hexdyn.errors import InputError, ParameterError
+from hexdyn.rotations import cross
 
 #: ``A A^T`` is inverted directly when its smallest eigenvalue exceeds this fraction of its
 #: largest (``cond(A) < 1e6``); other samples use the pseudo-inverse of ``A``.
@@ -28,15 +29,6 @@ PIVOT_RTOL = 1e-8
 
 #: Safety factor of the determinant test of :func:`_clearly_regular` over :data:`RANK_RTOL`.
 _DET_TEST_MARGIN = 10.0
-
-
-def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``np.cross(a, b)`` of (..., 3) arrays of the same shape, component by component."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
-    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
-    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    return out
 
 
 def contact_map(foot_positions_world: Any, reference_point_world: Any) -> np.ndarray:

@@ -22,6 +22,11 @@ def point3(name: str, value: object) -> np.ndarray:
     return arr
 
 
+def across(vectors: np.ndarray, unit_axes: np.ndarray) -> np.ndarray:
+    """The part of vectors (..., 3) across unit axes (..., 3) or (3,): ``v - (v . u) u``."""
+    return vectors - np.sum(vectors * unit_axes, axis=-1)[..., None] * unit_axes
+
+
 def mirror_sign(kin: LegKinematics) -> float:
     """+1 for a leg whose angles are the paper's left-leg angles, -1 for a mirrored leg.
 

@@ -43,6 +43,7 @@ import numpy as np
 from hexdyn._checks import as_times, finite_float, nonnegative_float, positive_float
 from hexdyn.errors import InputError, ParameterError, TrajectoryError
 from hexdyn.trajectory._legs import (
+    across,
     joints_following,
     leg_axes,
     mirror_sign,
@@ -229,21 +230,15 @@ def swing_middle_points(
     up = np.asarray(up_leg, dtype=float)
     out = np.asarray(outward_leg, dtype=float)
     stroke = p1 - p0
-    if up.ndim == 2 or out.ndim == 2:  # per swing (swings of several legs)
-        up = np.broadcast_to(up, stroke.shape)
-        up = up / np.sqrt(np.sum(up * up, axis=-1))[:, None]
-        out = np.broadcast_to(out, stroke.shape)
-        out = out - np.sum(out * up, axis=-1)[:, None] * up
-        stroke_h = stroke - np.sum(stroke * up, axis=-1)[:, None] * up
-        along_out = np.sum(stroke_h * out, axis=-1)
-    else:
-        up = up / np.linalg.norm(up)
-        out = out - np.dot(out, up) * up
-        stroke_h = stroke - (stroke @ up)[:, None] * up
-        along_out = stroke_h @ out
+    # one up and outward direction per swing (a shared (3,) one broadcast to every swing)
+    up = np.broadcast_to(up, stroke.shape)
+    up = up / np.sqrt(np.sum(up * up, axis=-1))[:, None]
+    out = across(np.broadcast_to(out, stroke.shape), up)
+    stroke_h = across(stroke, up)
+    along_out = np.sum(stroke_h * out, axis=-1)
     norm_s2 = np.sum(stroke_h * stroke_h, axis=-1)
-    across = np.where(np.sqrt(norm_s2) > 1e-12, along_out / np.maximum(norm_s2, 1e-300), 0.0)
-    out_n = out - across[:, None] * stroke_h
+    share = np.where(np.sqrt(norm_s2) > 1e-12, along_out / np.maximum(norm_s2, 1e-300), 0.0)
+    out_n = out - share[:, None] * stroke_h
     norm_o = np.sqrt(np.sum(out_n * out_n, axis=-1))
     flat = norm_o < 1e-9
     if np.any(flat):
@@ -362,8 +357,7 @@ def cartesian_middle_velocities(
         up_leg: (..., 3) the leg's unit up axis.
         duration_s: the swing time, s.
     """
-    along_up = np.sum(stroke_leg * up_leg, axis=-1)[..., None]
-    return MIN_JERK_PEAK_RATIO * (stroke_leg - along_up * up_leg) / duration_s
+    return MIN_JERK_PEAK_RATIO * across(stroke_leg, up_leg) / duration_s
 
 
 def plan_swing(
