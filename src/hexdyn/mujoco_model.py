@@ -35,6 +35,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 
 from hexdyn.errors import ModelError
 from hexdyn.model.foot_inference import add_foot_links
@@ -209,26 +210,16 @@ def add_payload(body: Any, payload: Payload) -> None:
     """Add a payload to a ``mujoco.MjSpec`` body's mass, centre and inertia (its own frame).
 
     The payload (mass ``m_p`` at ``c_p``, inertia ``I_p`` about ``c_p``, the body's axes; a
-    point mass without ``I_p``) and the body's own inertial (``m``, ``c``, ``I``) become one:
-    mass ``m + m_p`` at ``c' = (m c + m_p c_p) / (m + m_p)`` and, by the parallel-axis theorem,
-    ``I + I_p + m S(c - c') + m_p S(c_p - c')`` with ``S(d) = |d|^2 E - d dᵀ``: the sum
-    Pinocchio's ``Inertia`` addition makes in :func:`hexdyn.payload.with_payload`.
+    point mass without ``I_p``) and the body's own inertial (``m``, ``c``, ``I``) become one by
+    Pinocchio's ``Inertia`` addition (the parallel-axis theorem), as
+    :func:`hexdyn.payload.with_payload` adds them to the Pinocchio model.
     """
-    mass, mass_p = float(body.mass), payload.mass_kg
-    centre = np.asarray(body.ipos, dtype=float)
-    centre_p = np.asarray(payload.com_body_m, dtype=float)
-    total = mass + mass_p
-    combined = (mass * centre + mass_p * centre_p) / total
-
-    def shift(d: np.ndarray) -> np.ndarray:
-        return float(d @ d) * np.eye(3) - np.outer(d, d)
-
-    inertia = (
-        _body_inertia(body)
-        + payload.inertia_matrix
-        + mass * shift(centre - combined)
-        + mass_p * shift(centre_p - combined)
+    own = pin.Inertia(float(body.mass), np.asarray(body.ipos, dtype=float), _body_inertia(body))
+    added = pin.Inertia(
+        payload.mass_kg, np.asarray(payload.com_body_m, dtype=float), payload.inertia_matrix
     )
+    both = own + added
+    total, combined, inertia = float(both.mass), np.array(both.lever), np.array(both.inertia)
     body.mass = total
     body.ipos = combined
     body.iquat = [1.0, 0.0, 0.0, 0.0]
