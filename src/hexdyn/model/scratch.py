@@ -15,52 +15,43 @@ from __future__ import annotations
 
 import threading
 import weakref
-from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any
 
 import pinocchio as pin
 
-_T = TypeVar("_T")
 _LOCAL = threading.local()
-_NONE: dict[int, tuple[weakref.ref, Any]] = {}
 
 
-def _remembered(
-    kind: str, model: pin.Model, make: Callable[[], _T], stale: Callable[[_T], bool]
-) -> _T:
-    """``make()``, kept per model, thread and ``kind`` until the model is dropped.
+def _kept(kind: str, model: pin.Model) -> Any:
+    """What was kept for ``model`` under ``kind`` in the calling thread, or None."""
+    cache: dict[int, tuple[weakref.ref, Any]] | None = getattr(_LOCAL, kind, None)
+    entry = None if cache is None else cache.get(id(model))
+    return entry[1] if entry is not None and entry[0]() is model else None
 
-    A kept value for which ``stale(value)`` is true is made again.
-    """
+
+def _keep(kind: str, model: pin.Model, value: Any) -> None:
+    """Keep ``value`` for ``model`` under ``kind`` in the calling thread, until it is dropped."""
     cache: dict[int, tuple[weakref.ref, Any]] | None = getattr(_LOCAL, kind, None)
     if cache is None:
         cache = {}
         setattr(_LOCAL, kind, cache)
     key = id(model)
-    entry = cache.get(key)
-    if entry is not None and entry[0]() is model and not stale(entry[1]):
-        kept: _T = entry[1]
-        return kept
-    value = make()
 
     def forget(_ref: weakref.ref, key: int = key, cache: dict = cache) -> None:
         cache.pop(key, None)
 
     cache[key] = (weakref.ref(model, forget), value)
-    return value
 
 
 def pinocchio_data(model: pin.Model) -> pin.Data:
     """The ``pinocchio.Data`` of ``model`` for the calling thread."""
     sizes = (model.nframes, model.njoints)  # a Data is sized for its model's frames and joints
-    entry = getattr(_LOCAL, "data", _NONE).get(id(model))  # the path of every torque query
-    if entry is not None and entry[0]() is model and entry[1][1] == sizes:
-        kept: pin.Data = entry[1][0]
-        return kept
-    data: pin.Data
-    data, _ = _remembered(
-        "data", model, lambda: (model.createData(), sizes), lambda kept: kept[1] != sizes
-    )
+    kept = _kept("data", model)
+    if kept is not None and kept[1] == sizes:
+        data: pin.Data = kept[0]
+        return data
+    data = model.createData()
+    _keep("data", model, (data, sizes))
     return data
 
 
@@ -70,9 +61,11 @@ def model_pool(model: pin.Model) -> pin.ModelPool:
     A pool holds a copy of the model: one whose copy differs from ``model`` (an inertia or a
     placement edited in place since) is made again (the comparison costs ~15 us).
     """
-    return _remembered(
-        "pools", model, lambda: pin.ModelPool(model, 1), lambda pool: pool.getModel(0) != model
-    )
+    pool: pin.ModelPool | None = _kept("pools", model)
+    if pool is None or pool.getModel(0) != model:
+        pool = pin.ModelPool(model, 1)
+        _keep("pools", model, pool)
+    return pool
 
 
 __all__ = ["model_pool", "pinocchio_data"]
