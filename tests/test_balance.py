@@ -262,7 +262,7 @@ def test_the_sway_solves_the_pendulum_against_its_closed_form():
         np.testing.assert_allclose(before[0] + gap * before[1], after[0], atol=1e-11)
         np.testing.assert_allclose(before[1] + gap * before[2], after[1], atol=1e-8)
         # the acceleration jumps by the collocation's 2 A / tau (d - tau d'' = rho, d continuous)
-        assert abs(before[2][0] - after[2][0]) == pytest.approx(2 * amplitude / tau, rel=1e-2)
+        assert abs(before[2][0] - after[2][0]) == pytest.approx(2 * amplitude / tau, rel=1e-4)
 
 
 # ------------------------------------------------------------------ the dynamic margin

@@ -161,3 +161,19 @@ def test_quadruped_legs_get_the_closed_form(name, rng):
         assert isinstance(kin, ParallelPairLeg) and kin.closed_form
         q = _random_q(kin, rng, 50)
         np.testing.assert_allclose(kin.fk(kin.ik(kin.fk(q))), kin.fk(q), atol=1e-12)
+
+
+def test_reachable_keeps_the_targets_shape_and_agrees_with_fk(sagittal, rng):
+    pair = leg_kinematics(sagittal)[0]
+    numeric = numeric_leg(sagittal, sagittal.legs[0])
+    assert isinstance(pair, ParallelPairLeg) and isinstance(numeric, NumericLeg)
+    # reachable points (the feet of angles within the limits, on the stance's branch) and
+    # the same directions three reaches away
+    near = pair.fk(_random_q(pair, rng, 10)[:10])
+    far = near * (3.0 * pair.reach_m / np.linalg.norm(near, axis=1))[:, None]
+    targets = np.concatenate([near, far])
+    expected = np.repeat([True, False], 10)
+    for kin in (pair, numeric):
+        flat = kin.reachable(targets)
+        np.testing.assert_array_equal(flat, expected)
+        np.testing.assert_array_equal(kin.reachable(targets.reshape(4, 5, 3)), flat.reshape(4, 5))

@@ -223,10 +223,18 @@ def implausible_run(tmp_path_factory):
 def test_report_of_an_allowed_implausible_robot_is_marked_and_replays_it(implausible_run, tmp_path):
     """A run made with --allow-implausible-inertia: its notes head the page and the replay."""
     import html
+    import xml.etree.ElementTree as ET
 
     out = implausible_run
     notes = json.loads((out / "summary.json").read_text(encoding="utf-8"))["model_notes"]
-    assert notes[0].startswith("IMPLAUSIBLE MASS PROPERTIES accepted") and len(notes) > 1
+    assert notes[0].startswith("IMPLAUSIBLE MASS PROPERTIES accepted")
+    # the corpus gives every link a placeholder inertial: each is named, and the total mass
+    urdf = out.parent / "robot.urdf"
+    links = [link.get("name") for link in ET.parse(urdf).getroot().iter("link")
+             if link.find("inertial") is not None]
+    assert len(links) == 13  # the trunk and three links on each of four legs
+    assert all(any(note.startswith(f"link {name!r}") for note in notes) for name in links)
+    assert any(note.startswith("total mass") for note in notes)
     path = tmp_path / "report.html"
     written = write_report(out, path)
     assert written.replay, written.notes

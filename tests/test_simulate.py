@@ -7,6 +7,8 @@ Acceptance: tripod, 3 cycles, feed-forward on: no fall, body tracking RMS < 2.5 
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -432,13 +434,16 @@ def test_balance_feedback_makes_its_wrench_with_the_support_feet_only(tripod):
     np.testing.assert_allclose(total_moment, moment, atol=1e-8)
 
 
-def test_balance_feedback_on_the_hexapod_tracks_closer(tripod):
-    balanced = hexdyn.simulate(tripod, balance_hz=2.0, cycles=1).summary()
+def test_balance_feedback_on_the_hexapod_tracks_closer_the_higher_its_bandwidth(tripod):
     plain = hexdyn.simulate(tripod, cycles=1).summary()  # the same cycle without it
-    assert balanced["balance_hz"] == 2.0 and plain["balance_hz"] is None
-    assert not balanced["fell"]
-    assert balanced["body_error_rms_m"] < plain["body_error_rms_m"]
-    assert balanced["body_error_max_m"] < plain["body_error_max_m"]
+    runs = [hexdyn.simulate(tripod, balance_hz=hz, cycles=1).summary() for hz in (1.0, 2.0, 4.0)]
+    assert plain["balance_hz"] is None and [r["balance_hz"] for r in runs] == [1.0, 2.0, 4.0]
+    assert not any(r["fell"] for r in runs)
+    for key in ("body_error_rms_m", "body_error_max_m"):
+        errors = [plain[key], *(r[key] for r in runs)]
+        assert all(a > b for a, b in itertools.pairwise(errors)), (key, errors)
+        # a 4 Hz loop around a 6 s gait cycle removes most of the error: at least half of it
+        assert errors[-1] < 0.5 * errors[0], (key, errors)
 
 
 def test_a_bad_balance_bandwidth_is_named(tripod):

@@ -346,12 +346,21 @@ def test_a_scheduler_that_retries_tasks_gets_one_design_per_task(tmp_path):
     items = [(i, (float(i), "", "")) for i in range(40)]
     items[3] = (3, (3.0, "always", ""))
     items[12] = (12, (12.0, "once", str(marker)))
+    sizes = []  # the number of designs of every task submitted
+    submit = client.submit
+
+    def counted(*args, **kwargs):
+        sizes.append(len(args[2]))  # run_batch, task, payloads
+        return submit(*args, **kwargs)
+
+    client.submit = counted
     try:
         outcomes = {o.index: o for o in run_dask(sweep_tasks.square, items, workers=None,
                                                  client=client)}
     finally:
         cluster.close()
     assert sorted(outcomes) == list(range(40))
+    assert len(sizes) >= 40 and set(sizes) == {1}  # 40 designs in batches of 5 otherwise
     # one design per task: the scheduler's retry of design 12 came through by itself, and the
     # killer, after its first task's two deaths beside other tasks, died twice alone (the
     # scheduler's run and its retry), which counts

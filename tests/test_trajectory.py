@@ -853,5 +853,6 @@ def test_a_peak_speed_that_cannot_cover_the_stroke_names_the_fixes():
     with pytest.raises(TrajectoryError, match=r"needs a peak speed in \(0\.0933333") as info:
         body_profile_for_gait(tripod, 3.0, 0.14, peak_speed_mps=0.056)
     assert "peak_speed_mps=None" in str(info.value) and "(1/6)" in str(info.value)
-    fitted = body_profile_for_gait(tripod, 3.0, 0.14)  # the paper's ramp share instead
+    # the paper's ramp share instead: peak (T_p - T_p / 6) = stroke, T_p = 1.5 s: 0.14 / 1.25
+    fitted = body_profile_for_gait(tripod, 3.0, 0.14)
     assert fitted.velocity(np.linspace(0.0, 3.0, 301)).max() == pytest.approx(0.14 / 1.25)
