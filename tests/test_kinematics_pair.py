@@ -57,7 +57,7 @@ def _random_q(kin, rng, n=200):
     lo = np.maximum(kin.lower_rad, kin.nominal_rad - 0.6)
     hi = np.minimum(kin.upper_rad, kin.nominal_rad + 0.6)
     q = lo + (hi - lo) * rng.random((4 * n, 3))
-    straight = kin._knee_straight_rad
+    straight = kin.knee_straight_rad
     side = np.sin(q[:, 2] - straight) * np.sign(np.sin(kin.nominal_rad[2] - straight))
     return q[side > 0.05][:n]  # the knee bent to the nominal side
 

@@ -320,7 +320,7 @@ def test_the_memory_bound_names_the_limit_and_its_ulimit_flag(monkeypatch, limit
     limits[limit_name] = 5 * 2**30
     monkeypatch.setattr(hexdyn.memory, "meminfo_available_bytes", lambda: None)
     monkeypatch.setattr(hexdyn.memory, "cgroup_available_bytes", lambda: None)
-    monkeypatch.setattr(hexdyn.memory, "_status_bytes", lambda name: 2**30 if name == field else 0)
+    monkeypatch.setattr(hexdyn.memory, "status_bytes", lambda name: 2**30 if name == field else 0)
     by_number = {getattr(resource, name): value for name, value in limits.items()}
     monkeypatch.setattr(
         hexdyn.memory.resource, "getrlimit", lambda which: (by_number[which], by_number[which])

@@ -7,7 +7,7 @@ import pytest
 from numpy.polynomial import polynomial as npoly
 from scipy.integrate import quad
 
-from hexdyn._checks import sample_times
+import hexdyn
 from hexdyn.errors import (
     GaitError,
     InputError,
@@ -449,19 +449,22 @@ def test_gait_profile_errors():
 
 
 # ----------------------------------------------------------------------------- sampling
-def test_sample_times():
-    t = sample_times(6.0, 100.0)
-    assert t.shape == (601,) and t[0] == 0.0 and t[-1] == pytest.approx(6.0)
-    assert sample_times(6.0, 100.0, endpoint=False).shape == (600,)
-    np.testing.assert_allclose(np.diff(sample_times(1.0, 3.3)), 1 / 3.3)
+def test_sample_times(robot):
+    # a run's samples sit at k / rate and stop before its end (the next cycle's first sample)
+    t = hexdyn.plan_motion(robot, "tripod", rate_hz=100.0).t
+    assert t.shape == (600,) and t[0] == 0.0 and t[-1] == pytest.approx(5.99)
+    np.testing.assert_allclose(np.diff(t), 0.01, rtol=0, atol=1e-12)
+    off_grid = hexdyn.plan_motion(robot, "tripod", rate_hz=33.0).t  # 198 = ceil(6 s x 33 Hz)
+    assert off_grid.shape == (198,) and off_grid[-1] < 6.0
+    np.testing.assert_allclose(np.diff(off_grid), 1 / 33.0, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("rate", [0.0, -10.0, np.nan])
-def test_sample_times_rejects_bad_rates(rate):
+def test_sample_times_rejects_bad_rates(robot, rate):
     with pytest.raises(
         ParameterError, match=r"rate_hz must be a finite number > 0 Hz \(a sampling rate"
     ):
-        sample_times(6.0, rate)
+        hexdyn.plan_motion(robot, "tripod", rate_hz=rate)
 
 
 # ============================================================================= part 2: legs

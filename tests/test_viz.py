@@ -519,7 +519,7 @@ def _listening(pid: int) -> list[tuple[str, int]]:
 def test_live_server_listens_on_loopback_only(cycle):
     with replay(cycle, quiet=True) as viewer:
         assert viewer.url.startswith("http://127.0.0.1:") and viewer.url.endswith("/hexdyn")
-        sockets = _listening(viewer._process.pid)
+        sockets = _listening(viewer.pid)
         web_port = int(viewer.url.split(":")[2].split("/")[0])
         zmq_port = int(viewer.zmq_url.rsplit(":", 1)[1])
         assert {port for _, port in sockets} == {web_port, zmq_port}

@@ -93,7 +93,7 @@ def meminfo_available_bytes() -> int | None:
     return None
 
 
-def _status_bytes(field: str) -> int | None:
+def status_bytes(field: str) -> int | None:
     """A ``kB`` field of ``/proc/self/status`` (VmSize, VmData), bytes."""
     try:
         text = Path("/proc/self/status").read_text(encoding="ascii")
@@ -137,7 +137,7 @@ def available_bytes() -> tuple[int | None, str]:
     ):
         soft = resource.getrlimit(getattr(resource, limit_name))[0]
         if soft != resource.RLIM_INFINITY:
-            used = _status_bytes(field) or 0
+            used = status_bytes(field) or 0
             bounds.append((max(soft - used, 0), f"the {limit_name} limit ({flag})"))
     cgroup = cgroup_available_bytes()
     if cgroup is not None:

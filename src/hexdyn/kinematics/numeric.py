@@ -248,6 +248,9 @@ class NumericLeg(LegFrameMixin):
         seed_rad: the nominal joint angles (the IK seed of the nominal branch), (n,).
         tolerance_m: the IK's foot position tolerance, m.
         max_iterations: the IK's iteration limit per target.
+        knee_straight_rad: the last joint's angle that stretches the leg most at the nominal
+            pose (the knee straight; its other branch is the mirror about it), rad; None where
+            the last joint is not revolute (set from the chain).
     """
 
     leg: Leg
@@ -259,7 +262,7 @@ class NumericLeg(LegFrameMixin):
     seed_rad: np.ndarray | None = None
     tolerance_m: float = TOLERANCE_M
     max_iterations: int = MAX_ITERATIONS
-    _knee_straight_rad: float | None = field(default=None, init=False, repr=False)
+    knee_straight_rad: float | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         n = self.chain.n_joints
@@ -281,7 +284,7 @@ class NumericLeg(LegFrameMixin):
             if seed.shape != (n,) or not np.all(np.isfinite(seed)):
                 raise InputError(f"NumericLeg.seed_rad must be {n} finite values, got {seed}")
             object.__setattr__(self, "seed_rad", seed)
-        object.__setattr__(self, "_knee_straight_rad", self._straight_knee())
+        object.__setattr__(self, "knee_straight_rad", self._straight_knee())
 
     # ----------------------------------------------------------------- structure
     @property
@@ -524,12 +527,12 @@ class NumericLeg(LegFrameMixin):
         """The IK seed of a branch, (n,): the nominal stance, or its knee reflected."""
         seed = self.nominal_rad.copy()
         if branch == "knee_down":
-            if self._knee_straight_rad is None:
+            if self.knee_straight_rad is None:
                 raise InputError(
                     f"leg {self.leg.number} ({self.leg.name}) has no revolute knee to reflect; "
                     "only the 'knee_up' (nominal) branch exists"
                 )
-            seed[-1] = 2.0 * self._knee_straight_rad - seed[-1]
+            seed[-1] = 2.0 * self.knee_straight_rad - seed[-1]
         return seed
 
     def check_limits(self, q: np.ndarray, *, time_s: np.ndarray | None = None) -> None:
@@ -625,7 +628,7 @@ class NumericLeg(LegFrameMixin):
         self, q: np.ndarray, seeds: np.ndarray, times: np.ndarray | None
     ) -> None:
         """Raise where the knee_down solve fell back onto the nominal branch (limits)."""
-        straight = self._knee_straight_rad
+        straight = self.knee_straight_rad
         if straight is None:  # pragma: no cover - branch_seed raised already
             return
         nominal_side = np.sign(np.sin(float(self.nominal_rad[-1]) - straight))

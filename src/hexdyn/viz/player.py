@@ -92,6 +92,11 @@ class LiveViewer:
         self._finalizer = weakref.finalize(self, stop_server, process)
 
     @property
+    def pid(self) -> int:
+        """The Meshcat server's process id."""
+        return int(self._process.pid)
+
+    @property
     def running(self) -> bool:
         """Whether the server process is still running."""
         return self._process.poll() is None
