@@ -15,6 +15,7 @@ with ``row=None`` and ``attempts=2``.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import multiprocessing
@@ -109,6 +110,7 @@ def run_local(
     while pending or alone:
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
         inflight: dict[Future, tuple[int, Any]] = {}
+        broken = False
         try:
             while True:
                 if alone:
@@ -131,6 +133,7 @@ def run_local(
                         yield Outcome(item[0], future.result(), deaths.get(item[0], 0) + 1)
                 if not lost:
                     continue
+                broken = True
                 wait(inflight)  # the pool is broken: every future in flight ends now
                 for future, item in inflight.items():
                     if isinstance(future.exception(), BrokenProcessPool):
@@ -149,7 +152,21 @@ def run_local(
                     alone.extend(sorted(lost, key=lambda it: it[0]))
                 break  # a new pool
         finally:
+            if broken:
+                _kill_workers(pool)
             pool.shutdown(wait=False, cancel_futures=True)
+
+
+def _kill_workers(pool: ProcessPoolExecutor) -> None:
+    """SIGKILL the surviving workers of a broken pool.
+
+    The pool's manager thread joins them while it winds the pool down, and the interpreter joins
+    that thread at exit: a worker left waiting for work (its SIGTERM not acted on) would hold
+    the process forever. ``_processes`` is CPython's table of the pool's workers.
+    """
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            process.kill()
 
 
 def check_scheduler_address(scheduler: object) -> str:
